@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+project(ffteleop VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(FFTELEOP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(FFTELEOP_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+
+# Warnings are errors on our own code only (generated code is exempt).
+add_library(ffteleop_warnings INTERFACE)
+target_compile_options(ffteleop_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(FFTELEOP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ffteleop/version.hpp @ONLY)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(lab)
+
+enable_testing()
+add_subdirectory(tests)

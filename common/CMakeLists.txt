@@ -1,0 +1,17 @@
+# Pure core: models, controllers, metrics, simulator. No DDS, threads, clocks.
+add_library(ffteleop_core
+  model/environment.cpp
+  model/operator_model.cpp
+  model/command_filter.cpp
+  control/rbf_network.cpp
+  control/direct_force.cpp
+  control/backstepping.cpp
+  control/controller_factory.cpp
+  metrics/metrics.cpp
+  sim/simulator.cpp
+)
+target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(ffteleop_core PUBLIC Eigen3::Eigen PRIVATE ffteleop_warnings)
+
+# Edge: scenario files in protobuf text format <-> typed Scenario.
+add_subdirectory(scenario)

@@ -1,0 +1,117 @@
+// The typed scenario: every parameter of REFERENCE.md §1–7, with the reference
+// configuration ("paper") as the default values. Plain data, no protobuf: the
+// protobuf text format is an edge (scenario_io.hpp) that fills this struct.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace ffteleop {
+
+// Robot (paper eq. 1): M ẍ = −Dr ẋ − F_env + Fc.
+struct PlantParams {
+  double mass_kg = 0.5;
+  double damping_n_s_per_m = 0.1;
+  double initial_position_m = 0.0;
+  double initial_velocity_mps = 0.0;
+};
+
+// Tissue, puncture and wall (REFERENCE §1, §7 #1–2).
+struct EnvironmentParams {
+  double tissue_depth_m = 0.0075;  // puncture: contact lost at this depth
+  // K_t(x) = base + quadratic·(x / tissue_depth)², REFERENCE §7 #1.
+  double tissue_stiffness_base_n_per_m = 0.05;
+  double tissue_stiffness_quadratic_n_per_m = 0.20;
+  double tissue_damping_n_s_per_m = 0.5;
+  double wall_position_m = 0.015;
+  double wall_stiffness_n_per_m = 150.0;  // acts on the penetration x − wall
+  double wall_damping_n_s_per_m = 0.0;    // 0: purely elastic collision
+};
+
+// Human operator (REFERENCE §2, §7 #4): Fh = lag/(s+lag)·(kp·e_v + ki∫e_v).
+struct OperatorParams {
+  double desired_velocity_mps = 0.001;
+  double proportional_gain_n_s_per_m = 1.0;
+  double integral_gain_n_per_m = 2.0;
+  double lag_rad_per_s = 25.0;
+  double push_force_n = 0.005;          // eq. 30, after perceived contact
+  double contact_position_m = 0.015;    // received x at which PUSH latches
+};
+
+// The outer loop's transport delay when no impairment spec is given (§7 #3).
+struct LinkParams {
+  double forward_delay_s = 0.1;   // master → slave (command)
+  double backward_delay_s = 0.1;  // slave → master (state)
+};
+
+enum class CommandFilterMode { kFiltered, kExact };
+
+// Slave-side command filter producing Fd, Ḟd, F̈d (REFERENCE §7 #5).
+struct CommandFilterParams {
+  CommandFilterMode mode = CommandFilterMode::kFiltered;
+  double natural_frequency_rad_per_s = 5.0;
+  double damping_ratio = 4.0;
+};
+
+// One input of an RBF lattice: `count` centres evenly spaced on [min, max],
+// width equal to the spacing (REFERENCE §6).
+struct RbfAxisParams {
+  double min = 0.0;
+  double max = 1.0;
+  int count = 3;
+};
+
+struct RbfLatticeParams {
+  std::array<RbfAxisParams, 3> axes;
+};
+
+// Direct force (baseline A, eq. 3).
+struct DirectForceParams {
+  double force_scale = 1.0;  // Ks
+};
+
+// Backstepping, with and without tuning functions (eqs. 17–29, REFERENCE §4–5).
+struct BacksteppingParams {
+  double force_scale = 3.0;  // Ks
+  double lambda = 1.0;       // Λ, in (m/s)/N
+  double g1 = 2.0;
+  double g2 = 4.0;
+  double beta_eps = 0.1;
+  double beta_p = 0.1;
+  double beta_alpha = 0.1;
+  double nu_eps = 0.1;
+  double nu_alpha = 0.1;
+  double p_hat_initial = 2.0;
+  double p_min = 1.0;
+  double p_max = 5.0;
+  // φε(x, Fd, s): x [m], Fd [N], s [m/s].
+  RbfLatticeParams rbf_eps{{{{0.0, 0.015, 7}, {0.0, 0.020, 3}, {-0.002, 0.002, 3}}}};
+  // φα(x, ẋ, Fc): x [m], ẋ [m/s], Fc [N].
+  RbfLatticeParams rbf_alpha{{{{0.0, 0.015, 7}, {-0.002, 0.004, 3}, {0.0, 0.020, 3}}}};
+};
+
+// Actuator limits applied to every controller's output (REFERENCE §7 #9).
+struct ActuatorParams {
+  double max_abs_force_n = 1.0;
+  double max_abs_force_rate_nps = 10.0;
+};
+
+struct SimulationParams {
+  double duration_s = 60.0;
+  double step_s = 0.001;  // RK4 step (REFERENCE §7 #10)
+};
+
+struct Scenario {
+  std::string name = "paper";
+  SimulationParams simulation;
+  PlantParams plant;
+  EnvironmentParams environment;
+  OperatorParams operator_model;
+  LinkParams link;
+  CommandFilterParams command_filter;
+  DirectForceParams direct;
+  BacksteppingParams backstepping;
+  ActuatorParams actuator;
+};
+
+}  // namespace ffteleop

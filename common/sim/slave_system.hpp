@@ -1,0 +1,73 @@
+// The slave site as one continuous-time system: command filter + controller +
+// robot (eq. 1) + environment, integrated together by fixed-step RK4
+// (REFERENCE §7 #10) with the received command held over the step. The
+// offline simulator and the live slave both step this class, so they agree.
+#pragma once
+
+#include <memory>
+
+#include "common/control/controller.hpp"
+#include "common/model/command_filter.hpp"
+#include "common/model/environment.hpp"
+#include "common/model/plant.hpp"
+#include "common/model/samples.hpp"
+#include "common/scenario/scenario.hpp"
+
+namespace ffteleop {
+
+// Everything observable at the slave at one instant.
+struct SlaveOutput {
+  double position_m = 0.0;
+  double velocity_mps = 0.0;
+  double acceleration_mps2 = 0.0;
+  double measured_force_n = 0.0;       // Fm
+  double control_force_n = 0.0;        // Fc, as applied
+  double control_force_dot_nps = 0.0;  // Ḟc
+  ForceReference desired;              // Fd, Ḟd, F̈d
+};
+
+class SlaveSystem {
+ public:
+  SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> controller);
+
+  void reset();
+  SlaveOutput output(const ForceCommand& command) const;
+  void step(const ForceCommand& command, double dt_s);
+  ControllerDiagnostics diagnostics(const ForceCommand& command) const;
+
+  const Controller& controller() const { return *controller_; }
+  const Environment& environment() const { return environment_; }
+  bool is_finite() const { return state_.allFinite(); }
+
+ private:
+  // State layout: [x, ẋ, filter Fd, filter Ḟd, controller state...].
+  static constexpr int kPosition = 0;
+  static constexpr int kVelocity = 1;
+  static constexpr int kFilterForce = 2;
+  static constexpr int kFilterForceDot = 3;
+  static constexpr int kControllerOffset = 4;
+
+  ControlInput control_input(const Eigen::VectorXd& y, const ForceCommand& command) const;
+  // Force a feed-through controller applies over the next step, rate-limited.
+  double feedthrough_force_n(const ForceCommand& command, double dt_s) const;
+  // Writes ẏ; `held_force_n` is used instead of the controller's Fc when set.
+  void derivative(const Eigen::VectorXd& y, const ForceCommand& command,
+                  const double* held_force_n, Eigen::VectorXd& y_dot) const;
+  double force_at(const Eigen::VectorXd& y, const ControlInput& in,
+                  const double* held_force_n) const;
+
+  Scenario scenario_;
+  std::unique_ptr<Controller> controller_;
+  Plant plant_;
+  Environment environment_;
+  CommandFilter filter_;
+  bool feedthrough_;  // a stateless controller (direct force)
+  double last_dt_s_;
+  double applied_force_n_ = 0.0;  // the last step's force (feed-through only)
+  Eigen::VectorXd state_;
+  // RK4 stages, allocated once.
+  Eigen::VectorXd k1_, k2_, k3_, k4_, probe_;
+  mutable Eigen::VectorXd output_scratch_;  // for output(), which is const
+};
+
+}  // namespace ffteleop
