@@ -8,6 +8,8 @@ add_library(ffteleop_core
   control/backstepping.cpp
   control/controller_factory.cpp
   metrics/metrics.cpp
+  metrics/claims.cpp
+  sim/slave_system.cpp
   sim/simulator.cpp
 )
 target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

@@ -35,18 +35,26 @@ class SlaveSystem {
   void step(const ForceCommand& command, double dt_s);
   ControllerDiagnostics diagnostics(const ForceCommand& command) const;
 
-  const Controller& controller() const { return *controller_; }
-  const Environment& environment() const { return environment_; }
-  bool is_finite() const { return state_.allFinite(); }
+  // The sensors and desired force the controller sees now.
+  ControlInput control_input(const ForceCommand& command) const {
+    return control_input(state_, command);
+  }
 
- private:
-  // State layout: [x, ẋ, filter Fd, filter Ḟd, controller state...].
+  // State layout: [x, ẋ, filter Fd, filter Ḟd, controller state...]. Exposed
+  // (as a Drake Context is) so tests can set up and inspect any instant.
   static constexpr int kPosition = 0;
   static constexpr int kVelocity = 1;
   static constexpr int kFilterForce = 2;
   static constexpr int kFilterForceDot = 3;
   static constexpr int kControllerOffset = 4;
+  const Eigen::VectorXd& state() const { return state_; }
+  Eigen::VectorXd& mutable_state() { return state_; }
 
+  const Controller& controller() const { return *controller_; }
+  const Environment& environment() const { return environment_; }
+  bool is_finite() const { return state_.allFinite(); }
+
+ private:
   ControlInput control_input(const Eigen::VectorXd& y, const ForceCommand& command) const;
   // Force a feed-through controller applies over the next step, rate-limited.
   double feedthrough_force_n(const ForceCommand& command, double dt_s) const;

@@ -1,0 +1,14 @@
+// The metrics of REFERENCE §8 as one JSON object (INTERFACES.md "Results").
+#pragma once
+
+#include <string>
+
+#include "common/control/controller.hpp"
+#include "common/metrics/metrics.hpp"
+
+namespace ffteleop {
+
+std::string metrics_to_json(ControllerKind controller, const std::string& scenario_name,
+                            const Metrics& metrics);
+
+}  // namespace ffteleop

@@ -1,0 +1,156 @@
+#include "lab/report.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "ffteleop/version.hpp"
+
+namespace ffteleop {
+
+namespace {
+
+std::string fmt(const std::optional<double>& v, double scale, int precision = 3) {
+  if (!v) return "—";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", precision, *v * scale);
+  return buf;
+}
+
+std::string claim_cell(const ClaimCheck& c) {
+  std::string measured = c.measured ? fmt(c.measured, 1.0, 3) : "n/a";
+  return measured + " — **" + std::string(verdict_name(c.verdict)) + "**";
+}
+
+struct MetricRow {
+  const char* name;
+  const char* unit;
+  double scale;
+  std::optional<double> Metrics::*optional_field;
+  double Metrics::*plain_field;
+};
+
+const MetricRow kMetricRows[] = {
+    {"rise_time_s", "s", 1, &Metrics::rise_time_s, nullptr},
+    {"max ẋ after puncture", "mm/s", 1e3, &Metrics::max_velocity_after_puncture_mps, nullptr},
+    {"puncture_overshoot_mps", "mm/s", 1e3, &Metrics::puncture_overshoot_mps, nullptr},
+    {"collision_settling_s (5 %)", "s", 1, &Metrics::collision_settling_s, nullptr},
+    {"collision_settling_20_s", "s", 1, &Metrics::collision_settling_20_s, nullptr},
+    {"impact_force_n", "mN", 1e3, &Metrics::impact_force_n, nullptr},
+    {"peak_contact_force_n", "mN", 1e3, &Metrics::peak_contact_force_n, nullptr},
+    {"final Fm", "mN", 1e3, nullptr, &Metrics::final_measured_force_n},
+    {"control_tv_n", "mN", 1e3, nullptr, &Metrics::control_tv_n},
+    {"max_abs_fc_dot_nps", "mN/s", 1e3, nullptr, &Metrics::max_abs_fc_dot_nps},
+};
+
+std::string metric_cell(const Metrics& m, const MetricRow& row) {
+  if (row.optional_field != nullptr) {
+    const auto& v = m.*(row.optional_field);
+    if (!v) return "not reached";
+    return fmt(v, row.scale);
+  }
+  return fmt(m.*(row.plain_field), row.scale);
+}
+
+std::string metrics_table(const ControllerMetrics& m) {
+  std::ostringstream out;
+  out << "| metric | unit | direct (A) | backstepping w/o TF (B) | tuning functions (C) |\n"
+      << "|---|---|---|---|---|\n";
+  for (const MetricRow& row : kMetricRows) {
+    out << "| `" << row.name << "` | " << row.unit << " | " << metric_cell(m.direct, row) << " | "
+        << metric_cell(m.backstepping, row) << " | " << metric_cell(m.tuning, row) << " |\n";
+  }
+  if (!m.direct.finite || !m.backstepping.finite || !m.tuning.finite) {
+    out << "\nA run produced non-finite values and was stopped: its metrics cover only the "
+           "time before.\n";
+  }
+  return out.str();
+}
+
+}  // namespace
+
+std::string claim_table_markdown(const std::vector<ConfigurationResult>& configurations) {
+  std::vector<std::vector<ClaimCheck>> checks;
+  for (const auto& c : configurations) checks.push_back(check_claims(c.metrics));
+  std::ostringstream out;
+  out << "| claim (paper §V) | metric | paper |";
+  for (const auto& c : configurations) out << " " << c.label << " |";
+  out << "\n|---|---|---|";
+  for (std::size_t i = 0; i < configurations.size(); ++i) out << "---|";
+  out << "\n";
+  if (checks.empty()) return out.str();
+  for (std::size_t row = 0; row < checks.front().size(); ++row) {
+    const ClaimCheck& first = checks.front()[row];
+    out << "| " << first.claim << " | `" << first.metric << "` | " << first.paper << " |";
+    for (const auto& column : checks) out << " " << claim_cell(column[row]) << " |";
+    out << "\n";
+  }
+  out << "\nRatios are C / baseline of the metric (rise time: C's value in seconds); lower is "
+         "better. *reproduced*: within ±"
+      << kRatioTolerance
+      << " of the paper's ratio (rise time: C fastest and within 0.25 s of 1.5 s); "
+         "*direction only*: C is at least "
+      << kMeaningfulImprovement * 100
+      << " % better, but by far less (or more) than claimed; *not reproduced*: C is not "
+         "meaningfully better; *undefined*: a run never reached the state the metric needs.\n";
+  return out.str();
+}
+
+void write_report(const std::string& dir, const std::vector<ConfigurationResult>& configurations,
+                  const std::string& command_line) {
+  std::ostringstream out;
+  out << "# ffteleop reproduction report\n\n"
+      << "Richert, Macnab & Pieper, *Force-Force Bilateral Haptic Control Using Adaptive "
+         "Backstepping with Tuning Functions*, reproduced by `ffteleop` " << kVersion
+      << " in the offline, deterministic simulator (virtual time, RK4).\n\n"
+      << "Produced by:\n\n```\n" << command_line << "\n```\n\n"
+      << "The literal configuration uses the paper's stated parameters with the decisions of "
+         "REFERENCE.md §7; every other configuration names each parameter it changes. None is "
+         "presented as the literal one.\n\n";
+
+  out << "## The paper's claims\n\n" << claim_table_markdown(configurations) << "\n";
+
+  out << "### What does not reproduce\n\n";
+  for (const auto& c : configurations) {
+    std::vector<std::string> failed;
+    std::vector<std::string> held;
+    for (const ClaimCheck& check : check_claims(c.metrics)) {
+      (check.verdict == ClaimVerdict::kReproduced ? held : failed)
+          .push_back(check.claim + " (" + std::string(verdict_name(check.verdict)) + ")");
+    }
+    out << "- **" << c.label << "**: " << held.size() << " of " << held.size() + failed.size()
+        << " claims reproduce.";
+    if (!failed.empty()) {
+      out << " Not reproduced:";
+      for (std::size_t i = 0; i < failed.size(); ++i) out << (i ? "; " : " ") << failed[i];
+      out << ".";
+    }
+    out << "\n";
+  }
+  out << "\n";
+
+  for (const auto& c : configurations) {
+    out << "## Configuration `" << c.label << "`\n\n";
+    if (!c.rationale.empty()) out << c.rationale << "\n\n";
+    if (c.changes.empty()) {
+      out << "Parameters: the literal reference configuration, unchanged.\n\n";
+    } else {
+      out << "Changes from the literal configuration:\n\n";
+      for (const std::string& change : c.changes) out << "- `" << change << "`\n";
+      out << "\n";
+    }
+    out << metrics_table(c.metrics) << "\n";
+    for (const std::string& figure : c.figures) {
+      out << "![" << figure << "](" << c.figure_dir << "/" << figure << ")\n\n";
+    }
+  }
+
+  const std::string path = dir + "/report.md";
+  std::ofstream file(path);
+  file << out.str();
+  file.close();
+  if (!file) throw std::runtime_error(path + ": cannot write the report");
+}
+
+}  // namespace ffteleop
