@@ -14,6 +14,9 @@ add_library(ffteleop_core
 )
 target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ffteleop_core PUBLIC Eigen3::Eigen PRIVATE ffteleop_warnings)
+# The control path is small dense loops over fixed lattices: -O3 lets GCC unroll
+# and vectorise them (about 2x per step, see tests/bench/sim_bench).
+target_compile_options(ffteleop_core PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 
 # Edge: scenario files in protobuf text format <-> typed Scenario.
 add_subdirectory(scenario)

@@ -74,8 +74,10 @@ std::string claim_table_markdown(const std::vector<ConfigurationResult>& configu
   std::vector<std::vector<ClaimCheck>> checks;
   for (const auto& c : configurations) checks.push_back(check_claims(c.metrics));
   std::ostringstream out;
-  out << "| claim (paper §V) | metric | paper |";
-  for (const auto& c : configurations) out << " " << c.label << " |";
+  out << "| claim (paper §V) | metric | paper's figure |";
+  for (const auto& c : configurations) {
+    out << " measured: `" << c.label << "`" << (c.changes.empty() ? " (literal)" : "") << " |";
+  }
   out << "\n|---|---|---|";
   for (std::size_t i = 0; i < configurations.size(); ++i) out << "---|";
   out << "\n";
@@ -89,7 +91,7 @@ std::string claim_table_markdown(const std::vector<ConfigurationResult>& configu
   out << "\nRatios are C / baseline of the metric (rise time: C's value in seconds); lower is "
          "better. *reproduced*: within ±"
       << kRatioTolerance
-      << " of the paper's ratio (rise time: C fastest and within 0.25 s of 1.5 s); "
+      << " of the paper's ratio (smoothness: C / baseline ≤ 1 + that; rise time: C fastest and within 0.25 s of 1.5 s); "
          "*direction only*: C is at least "
       << kMeaningfulImprovement * 100
       << " % better, but by far less (or more) than claimed; *not reproduced*: C is not "

@@ -22,7 +22,7 @@ void ScenarioOptions::add_to(po::options_description& options) {
 Scenario ScenarioOptions::resolve() const {
   Scenario scenario = preset_scenario(preset);
   if (!config_path.empty()) scenario = load_scenario_file(config_path, scenario);
-  for (const std::string& assignment : overrides) apply_override(scenario, assignment);
+  apply_overrides(scenario, overrides);  // validated once, so related fields can change together
   return scenario;
 }
 
@@ -48,8 +48,7 @@ std::map<std::string, std::string> flatten(const std::string& text) {
     if (line.size() > 2 && line.substr(line.size() - 2) == " {") {
       std::string name = line.substr(0, line.size() - 2);
       const int index = repeat_index[prefix + name]++;
-      path.push_back(index > 0 || name == "axes" ? name + "[" + std::to_string(index) + "]"
-                                                 : name);
+      path.push_back(index > 0 ? name + "[" + std::to_string(index) + "]" : name);
       continue;
     }
     const auto colon = line.find(": ");

@@ -65,16 +65,15 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
   const double eps = fm - fd;                  // (4)
   t.s = lambda * eps + in.velocity_mps;        // (5)
 
-  lattice_eps_.evaluate_with_gradient({in.position_m, fd, t.s}, features_eps_);
-  lattice_alpha_.evaluate({in.position_m, in.velocity_mps, fc}, features_alpha_);
-  const Eigen::VectorXd& phi_eps = features_eps_.phi;
-  const Eigen::VectorXd& phi_alpha = features_alpha_.phi;
+  lattice_eps_.evaluate({in.position_m, fd, t.s}, features_eps_);
+  lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, features_alpha_);
 
-  const double phi_w_eps = phi_eps.dot(w_eps);                          // φε ŵε
-  const double dx_w_eps = features_eps_.dphi_dq[0].dot(w_eps);          // ∂φε/∂x ŵε
-  const double dfd_w_eps = features_eps_.dphi_dq[1].dot(w_eps);         // ∂φε/∂Fd ŵε
-  const double ds_w_eps = features_eps_.dphi_dq[2].dot(w_eps);          // ∂φε/∂s ŵε
-  const double phi_w_alpha = phi_alpha.dot(w_alpha);                    // φα ŵα ≈ Ḟm (16)
+  const RbfContraction eps_net = lattice_eps_.contract(features_eps_, w_eps);
+  const double phi_w_eps = eps_net.value;           // φε ŵε
+  const double dx_w_eps = eps_net.gradient[0];      // ∂φε/∂x ŵε
+  const double dfd_w_eps = eps_net.gradient[1];     // ∂φε/∂Fd ŵε
+  const double ds_w_eps = eps_net.gradient[2];      // ∂φε/∂s ŵε
+  const double phi_w_alpha = lattice_alpha_.dot(features_alpha_, w_alpha);  // φα ŵα ≈ Ḟm (16)
 
   const double force_excess = -fm + fc;                             // (−Fm + Fc)
   const double first_stage = -phi_w_eps + lambda * fd_dot - p_.g1 * t.s;  // in (20), (21)
@@ -90,7 +89,7 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
 
   // φε ŵ̇ε without forming ŵ̇ε: ŵ̇ε = βε(φεᵀ(coupling + s) − νε ŵε)   (23), (24)
   const double phi_w_eps_dot =
-      p_.beta_eps * (phi_eps.squaredNorm() * (coupling + t.s) - p_.nu_eps * phi_w_eps);
+      p_.beta_eps * (lattice_eps_.phi_squared_norm(features_eps_) * (coupling + t.s) - p_.nu_eps * phi_w_eps);
 
   const double fm_dot_estimate = truth ? truth->measured_force_dot_nps : phi_w_alpha;
   const double s_dot_estimate = truth ? truth->s_dot : t.s_hat_dot;
@@ -104,10 +103,12 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
     StateRef& dot = *state_dot;
     dot[kForceIndex] = limit_force_rate(fc, t.fc_dot_nps);  // (18)
     dot[kPHatIndex] = t.p_hat_dot;
-    dot.segment(kWeightsEpsIndex, n_eps) =
-        p_.beta_eps * (phi_eps * (coupling + t.s) - p_.nu_eps * w_eps);  // (23)
-    dot.segment(weights_alpha_index(), n_alpha) =
-        p_.beta_alpha * (-phi_alpha * t.z_n - p_.nu_alpha * w_alpha);   // (29)
+    lattice_eps_.scaled_phi_minus(features_eps_, p_.beta_eps * (coupling + t.s),
+                                  p_.beta_eps * p_.nu_eps, w_eps,
+                                  dot.segment(kWeightsEpsIndex, n_eps));  // (23)
+    lattice_alpha_.scaled_phi_minus(features_alpha_, -p_.beta_alpha * t.z_n,
+                                    p_.beta_alpha * p_.nu_alpha, w_alpha,
+                                    dot.segment(weights_alpha_index(), n_alpha));  // (29)
   }
   return t;
 }

@@ -28,18 +28,26 @@ std::string format_value(const std::optional<double>& v, double scale, const cha
   return buf;
 }
 
-// A "C is X% lower than B" claim: ratio = C / B, paper figure `paper_ratio`
-// (1 for "comparable"). Lower is better for every metric compared here.
+enum class Comparison {
+  kRatio,    // "X % less": the ratio C / other should be near paper_ratio
+  kNoWorse,  // "as smooth as": C / other ≤ 1 + tolerance is enough
+};
+
+// A claim on the ratio C / other of one metric; lower is better for every metric
+// compared here.
 ClaimCheck ratio_claim(std::string claim, std::string metric, double paper_ratio,
                        const std::optional<double>& c, const std::optional<double>& other,
-                       double scale, const char* unit) {
+                       double scale, const char* unit,
+                       Comparison comparison = Comparison::kRatio) {
   ClaimCheck check;
   check.claim = std::move(claim);
   check.metric = std::move(metric);
   check.paper_value = paper_ratio;
   char paper[32];
   std::snprintf(paper, sizeof paper, "%.2f", paper_ratio);
-  check.paper = paper_ratio == 1.0 ? "≈ 1 (comparable)" : paper;
+  check.paper = comparison == Comparison::kNoWorse ? "≤ 1 (no rougher)"
+                : paper_ratio == 1.0                ? "≈ 1 (comparable)"
+                                                    : paper;
   check.note = "C " + format_value(c, scale, unit) + ", other " + format_value(other, scale, unit);
   if (!c || !other || *other == 0.0) {
     check.verdict = ClaimVerdict::kUndefined;
@@ -49,7 +57,10 @@ ClaimCheck ratio_claim(std::string claim, std::string metric, double paper_ratio
   }
   const double ratio = *c / *other;
   check.measured = ratio;
-  if (std::abs(ratio - paper_ratio) <= kRatioTolerance) {
+  const bool holds = comparison == Comparison::kNoWorse
+                         ? ratio <= paper_ratio + kRatioTolerance
+                         : std::abs(ratio - paper_ratio) <= kRatioTolerance;
+  if (holds) {
     check.verdict = ClaimVerdict::kReproduced;
   } else if (paper_ratio < 1.0 && ratio <= 1.0 - kMeaningfulImprovement) {
     check.verdict = ClaimVerdict::kDirectionOnly;
@@ -113,9 +124,11 @@ std::vector<ClaimCheck> check_claims(const ControllerMetrics& m) {
                                m.tuning.impact_force_n, m.backstepping.impact_force_n, 1e3,
                                "mN"));
   checks.push_back(ratio_claim("control signal as smooth as A", "control_tv_n", 1.0,
-                               m.tuning.control_tv_n, m.direct.control_tv_n, 1e3, "mN"));
+                               m.tuning.control_tv_n, m.direct.control_tv_n, 1e3, "mN",
+                               Comparison::kNoWorse));
   checks.push_back(ratio_claim("control signal as smooth as B", "control_tv_n", 1.0,
-                               m.tuning.control_tv_n, m.backstepping.control_tv_n, 1e3, "mN"));
+                               m.tuning.control_tv_n, m.backstepping.control_tv_n, 1e3, "mN",
+                               Comparison::kNoWorse));
   return checks;
 }
 

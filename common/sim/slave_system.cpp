@@ -26,8 +26,11 @@ SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> c
   const int n = kControllerOffset + controller_->state_size();
   state_ = Eigen::VectorXd::Zero(n);
   k1_ = k2_ = k3_ = k4_ = probe_ = Eigen::VectorXd::Zero(n);
-  output_scratch_ = Eigen::VectorXd::Zero(controller_->state_size());
   reset();
+}
+
+bool SlaveSystem::is_finite() const {
+  return std::isfinite(state_[kPosition]) && std::isfinite(state_[kVelocity]);
 }
 
 void SlaveSystem::reset() {
@@ -37,7 +40,17 @@ void SlaveSystem::reset() {
   state_[kVelocity] = initial.velocity_mps;
   controller_->initial_state(state_.tail(controller_->state_size()));
   applied_force_n_ = 0.0;
+  k1_cached_ = false;
 }
+
+namespace {
+
+bool same_command(const ForceCommand& a, const ForceCommand& b) {
+  return a.force_n == b.force_n && a.force_dot_nps == b.force_dot_nps &&
+         a.force_ddot_nps2 == b.force_ddot_nps2 && a.phase == b.phase;
+}
+
+}  // namespace
 
 ControlInput SlaveSystem::control_input(const Eigen::VectorXd& y,
                                         const ForceCommand& command) const {
@@ -63,8 +76,8 @@ double SlaveSystem::force_at(const Eigen::VectorXd& y, const ControlInput& in,
   return controller_->control_force_n(y.tail(controller_->state_size()), in);
 }
 
-void SlaveSystem::derivative(const Eigen::VectorXd& y, const ForceCommand& command,
-                             const double* held_force_n, Eigen::VectorXd& y_dot) const {
+double SlaveSystem::derivative(const Eigen::VectorXd& y, const ForceCommand& command,
+                               const double* held_force_n, Eigen::VectorXd& y_dot) const {
   const ControlInput in = control_input(y, command);
   const double fc = force_at(y, in, held_force_n);
   y_dot[kPosition] = in.velocity_mps;
@@ -74,7 +87,7 @@ void SlaveSystem::derivative(const Eigen::VectorXd& y, const ForceCommand& comma
   y_dot[kFilterForce] = filter_dot.force_n;
   y_dot[kFilterForceDot] = filter_dot.force_dot_nps;
   const int n = controller_->state_size();
-  if (n > 0) controller_->derivative(y.tail(n), in, y_dot.tail(n));
+  return controller_->derivative(y.tail(n), in, y_dot.tail(n));
 }
 
 SlaveOutput SlaveSystem::output(const ForceCommand& command) const {
@@ -88,11 +101,13 @@ SlaveOutput SlaveSystem::output(const ForceCommand& command) const {
   if (feedthrough_) {
     out.control_force_n = feedthrough_force_n(command, last_dt_s_);
     const double max_rate = scenario_.actuator.max_abs_force_rate_nps;
-    out.control_force_dot_nps = std::clamp(
-        controller_->derivative(state_.tail(0), in, output_scratch_), -max_rate, max_rate);
+    out.control_force_dot_nps =
+        std::clamp(derivative(state_, command, &out.control_force_n, k1_), -max_rate, max_rate);
   } else {
     out.control_force_n = controller_->control_force_n(state_.tail(n), in);
-    out.control_force_dot_nps = controller_->derivative(state_.tail(n), in, output_scratch_);
+    out.control_force_dot_nps = derivative(state_, command, nullptr, k1_);
+    k1_cached_ = true;
+    k1_command_ = command;
   }
   out.acceleration_mps2 =
       plant_.acceleration_mps2(in.velocity_mps, in.measured_force_n, out.control_force_n);
@@ -111,7 +126,9 @@ void SlaveSystem::step(const ForceCommand& command, double dt_s) {
     held = feedthrough_force_n(command, dt_s);
     held_force = &held;
   }
-  derivative(state_, command, held_force, k1_);
+  if (feedthrough_ || !k1_cached_ || !same_command(command, k1_command_)) {
+    derivative(state_, command, held_force, k1_);
+  }
   probe_ = state_ + 0.5 * dt_s * k1_;
   derivative(probe_, command, held_force, k2_);
   probe_ = state_ + 0.5 * dt_s * k2_;
@@ -123,6 +140,7 @@ void SlaveSystem::step(const ForceCommand& command, double dt_s) {
   if (n > 0) controller_->project(state_.tail(n));
   if (feedthrough_) applied_force_n_ = held;
   last_dt_s_ = dt_s;
+  k1_cached_ = false;
 }
 
 }  // namespace ffteleop

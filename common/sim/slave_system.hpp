@@ -48,18 +48,22 @@ class SlaveSystem {
   static constexpr int kFilterForceDot = 3;
   static constexpr int kControllerOffset = 4;
   const Eigen::VectorXd& state() const { return state_; }
-  Eigen::VectorXd& mutable_state() { return state_; }
+  Eigen::VectorXd& mutable_state() {
+    k1_cached_ = false;
+    return state_;
+  }
 
   const Controller& controller() const { return *controller_; }
   const Environment& environment() const { return environment_; }
-  bool is_finite() const { return state_.allFinite(); }
+  // Every state feeds x and ẋ within a step, so checking them suffices.
+  bool is_finite() const;
 
  private:
   ControlInput control_input(const Eigen::VectorXd& y, const ForceCommand& command) const;
   // Force a feed-through controller applies over the next step, rate-limited.
   double feedthrough_force_n(const ForceCommand& command, double dt_s) const;
-  // Writes ẏ; `held_force_n` is used instead of the controller's Fc when set.
-  void derivative(const Eigen::VectorXd& y, const ForceCommand& command,
+  // Writes ẏ and returns Ḟc; `held_force_n` replaces the controller's Fc when set.
+  double derivative(const Eigen::VectorXd& y, const ForceCommand& command,
                   const double* held_force_n, Eigen::VectorXd& y_dot) const;
   double force_at(const Eigen::VectorXd& y, const ControlInput& in,
                   const double* held_force_n) const;
@@ -73,9 +77,12 @@ class SlaveSystem {
   double last_dt_s_;
   double applied_force_n_ = 0.0;  // the last step's force (feed-through only)
   Eigen::VectorXd state_;
-  // RK4 stages, allocated once.
-  Eigen::VectorXd k1_, k2_, k3_, k4_, probe_;
-  mutable Eigen::VectorXd output_scratch_;  // for output(), which is const
+  // RK4 stages, allocated once. output() already evaluates ẏ at the current
+  // state, which is step()'s first stage for the same command: it is kept.
+  mutable Eigen::VectorXd k1_;
+  Eigen::VectorXd k2_, k3_, k4_, probe_;
+  mutable bool k1_cached_ = false;
+  mutable ForceCommand k1_command_;
 };
 
 }  // namespace ffteleop

@@ -1,0 +1,74 @@
+// Google Benchmark: one simulation step, and whole 60 s paper runs.
+// Targets (issue #2): a tuning-function step ≤ 1 µs; the three runs ≤ 150 ms together.
+#include <benchmark/benchmark.h>
+
+#include "common/control/controller_factory.hpp"
+#include "common/model/operator_model.hpp"
+#include "common/sim/simulator.hpp"
+#include "common/sim/slave_system.hpp"
+
+namespace ffteleop {
+namespace {
+
+// One control step as the simulator does it: slave output, RK4 of controller +
+// plant + command filter, RK4 of the operator. Driven along the paper scenario's
+// first seconds (in the tissue), with the command the operator produces.
+void BM_TuningStep(benchmark::State& state) {
+  const Scenario scenario;
+  SlaveSystem slave(scenario, make_controller(ControllerKind::kTuning, scenario));
+  const OperatorModel op(scenario.operator_model);
+  OperatorState op_state = op.initial_state();
+  const double dt = scenario.simulation.step_s;
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    if (++k % 5000 == 0) {  // stay in the tissue: restart every 5 s of virtual time
+      state.PauseTiming();
+      slave.reset();
+      op_state = op.initial_state();
+      state.ResumeTiming();
+    }
+    const OperatorOutput o = op.output(op_state, {0.0, 0.0, 0.0});
+    ForceCommand command;
+    command.force_n = o.force_n;
+    command.force_dot_nps = o.force_dot_nps;
+    const SlaveOutput out = slave.output(command);
+    benchmark::DoNotOptimize(out);
+    slave.step(command, dt);
+    op.step(op_state, {out.position_m, out.velocity_mps, out.acceleration_mps2}, dt);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_TuningStep);
+
+void BM_PaperRun(benchmark::State& state) {
+  const auto kind = static_cast<ControllerKind>(state.range(0));
+  state.SetLabel(std::string(controller_name(kind)));
+  const Scenario scenario;
+  for (auto _ : state) {
+    SimulationResult r = Simulator(scenario, kind).run();
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_PaperRun)
+    ->Arg(static_cast<int>(ControllerKind::kDirect))
+    ->Arg(static_cast<int>(ControllerKind::kBackstepping))
+    ->Arg(static_cast<int>(ControllerKind::kTuning))
+    ->Unit(benchmark::kMillisecond);
+
+// The three runs back to back, the figure the target is stated for.
+void BM_PaperRunAllThree(benchmark::State& state) {
+  const Scenario scenario;
+  for (auto _ : state) {
+    for (ControllerKind kind :
+         {ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning}) {
+      SimulationResult r = Simulator(scenario, kind).run();
+      benchmark::DoNotOptimize(r);
+    }
+  }
+}
+BENCHMARK(BM_PaperRunAllThree)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace ffteleop
+
+BENCHMARK_MAIN();
