@@ -73,7 +73,7 @@ std::vector<std::string> plot_figures(const std::string& out_dir,
                                       const Scenario& scenario, const std::string& title_suffix) {
   const char* python = std::getenv("FFTELEOP_PYTHON");
   std::vector<std::string> argv = {python != nullptr ? python : "/usr/bin/python3",
-                                    plot_script_path(), "--out", out_dir};
+                                   plot_script_path(), "--out", out_dir};
   if (!title_suffix.empty()) {
     argv.push_back("--title-suffix");
     argv.push_back(title_suffix);

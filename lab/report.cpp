@@ -91,11 +91,13 @@ std::string claim_table_markdown(const std::vector<ConfigurationResult>& configu
   out << "\nRatios are C / baseline of the metric (rise time: C's value in seconds); lower is "
          "better. *reproduced*: within ±"
       << kRatioTolerance
-      << " of the paper's ratio (smoothness: C / baseline ≤ 1 + that; rise time: C fastest and within 0.25 s of 1.5 s); "
+      << " of the paper's ratio (smoothness: C / baseline ≤ 1 + that; rise time: C fastest and "
+         "within 0.25 s of 1.5 s); "
          "*direction only*: C is at least "
       << kMeaningfulImprovement * 100
       << " % better, but by far less (or more) than claimed; *not reproduced*: C is not "
-         "meaningfully better; *undefined*: a run never reached the state the metric needs.\n";
+         "meaningfully better (or never settles); *undefined*: a run never reached the state the "
+         "metric needs.\n";
   return out.str();
 }
 
@@ -104,9 +106,10 @@ void write_report(const std::string& dir, const std::vector<ConfigurationResult>
   std::ostringstream out;
   out << "# ffteleop reproduction report\n\n"
       << "Richert, Macnab & Pieper, *Force-Force Bilateral Haptic Control Using Adaptive "
-         "Backstepping with Tuning Functions*, reproduced by `ffteleop` " << kVersion
-      << " in the offline, deterministic simulator (virtual time, RK4).\n\n"
-      << "Produced by:\n\n```\n" << command_line << "\n```\n\n"
+         "Backstepping with Tuning Functions*, reproduced by `ffteleop` "
+      << kVersion << " in the offline, deterministic simulator (virtual time, RK4).\n\n"
+      << "Produced by:\n\n```\n"
+      << command_line << "\n```\n\n"
       << "The literal configuration uses the paper's stated parameters with the decisions of "
          "REFERENCE.md §7; every other configuration names each parameter it changes. None is "
          "presented as the literal one.\n\n";

@@ -10,13 +10,13 @@ namespace ffteleop {
 namespace po = boost::program_options;
 
 void ScenarioOptions::add_to(po::options_description& options) {
-  options.add_options()
-      ("preset", po::value(&preset)->default_value(preset),
-       "base scenario: paper (literal reference) or paper-calibrated")
-      ("config", po::value(&config_path), "scenario file (protobuf text format) merged over the preset")
-      ("set", po::value(&overrides)->composing(),
-       "override one field, PATH=VALUE as --print-config names it (repeatable)")
-      ("print-config", po::bool_switch(&print_config), "print the effective scenario and exit");
+  options.add_options()("preset", po::value(&preset)->default_value(preset),
+                        "base scenario: paper (literal reference) or paper-calibrated")(
+      "config", po::value(&config_path),
+      "scenario file (protobuf text format) merged over the preset")(
+      "set", po::value(&overrides)->composing(),
+      "override one field, PATH=VALUE as --print-config names it (repeatable)")(
+      "print-config", po::bool_switch(&print_config), "print the effective scenario and exit");
 }
 
 Scenario ScenarioOptions::resolve() const {
@@ -60,8 +60,7 @@ std::map<std::string, std::string> flatten(const std::string& text) {
 
 }  // namespace
 
-std::vector<std::string> scenario_differences(const Scenario& reference,
-                                              const Scenario& scenario) {
+std::vector<std::string> scenario_differences(const Scenario& reference, const Scenario& scenario) {
   const auto a = flatten(to_text(reference));
   const auto b = flatten(to_text(scenario));
   std::vector<std::string> changes;

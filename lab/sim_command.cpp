@@ -24,9 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr ControllerKind kAllControllers[] = {ControllerKind::kDirect,
-                                              ControllerKind::kBackstepping,
-                                              ControllerKind::kTuning};
+constexpr ControllerKind kAllControllers[] = {
+    ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning};
 
 std::vector<ControllerKind> parse_controllers(const std::string& name) {
   if (name == "all") return {std::begin(kAllControllers), std::end(kAllControllers)};
@@ -38,8 +37,8 @@ std::vector<ControllerKind> parse_controllers(const std::string& name) {
 std::string trace_path_for(const std::string& path, ControllerKind kind, bool several) {
   if (!several) return path;
   const fs::path p(path);
-  return (p.parent_path() / (p.stem().string() + "-" + std::string(controller_name(kind)) +
-                             p.extension().string()))
+  return (p.parent_path() /
+          (p.stem().string() + "-" + std::string(controller_name(kind)) + p.extension().string()))
       .string();
 }
 
@@ -178,7 +177,8 @@ int run_sim_command(int argc, char** argv) {
           preset_scenario("paper-calibrated"), literal));
     }
     write_report(report_dir, configurations, joined_command_line(argc, argv));
-    std::cout << "\n" << claim_table_markdown(configurations) << "\nreport: " << report_dir
+    std::cout << "\n"
+              << claim_table_markdown(configurations) << "\nreport: " << report_dir
               << "/report.md\n";
     return 0;
   }

@@ -33,8 +33,7 @@ void TraceCsvWriter::on_row(const TraceRow& r) {
       r.slave.control_force_n, r.slave.desired.force_n, r.applied_command.force_n,
       r.slave.acceleration_mps2, r.slave.control_force_dot_nps, r.slave.desired.force_dot_nps,
       r.slave.desired.force_ddot_nps2, r.applied_command.force_dot_nps,
-      r.applied_command.force_ddot_nps2,
-      static_cast<unsigned long long>(r.applied_command.seq),
+      r.applied_command.force_ddot_nps2, static_cast<unsigned long long>(r.applied_command.seq),
       r.applied_command.phase == OperatorPhase::kPush ? "push" : "move", r.controller.s,
       r.controller.z, r.controller.alpha_n, r.controller.p_hat, r.controller.w_eps_norm,
       r.controller.w_alpha_norm, r.operator_output.force_n);

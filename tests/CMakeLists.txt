@@ -18,3 +18,18 @@ ffteleop_unit_test(paper_scenario_test SOURCES unit/paper_scenario_test.cpp LIBS
 if(FFTELEOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# End-to-end checks of the lab executable and the figure script.
+add_test(NAME sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_cli_test.sh $<TARGET_FILE:ffteleop>)
+set_tests_properties(sim_cli PROPERTIES LABELS integration TIMEOUT 120)
+add_test(NAME plot_figures_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/plot_figures_smoke.sh)
+set_tests_properties(plot_figures_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+add_test(NAME sim_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_report_test.sh $<TARGET_FILE:ffteleop>)
+set_tests_properties(sim_report PROPERTIES LABELS integration TIMEOUT 300)
+
+# Formatting is part of the build's contract (.clang-format at the root).
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${CLANG_FORMAT})
+  set_tests_properties(clang_format PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()

@@ -62,24 +62,24 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
   const double fd_ddot = in.desired.force_ddot_nps2;
 
   BacksteppingTerms t;
-  const double eps = fm - fd;                  // (4)
-  t.s = lambda * eps + in.velocity_mps;        // (5)
+  const double eps = fm - fd;            // (4)
+  t.s = lambda * eps + in.velocity_mps;  // (5)
 
   lattice_eps_.evaluate({in.position_m, fd, t.s}, features_eps_);
   lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, features_alpha_);
 
   const RbfContraction eps_net = lattice_eps_.contract(features_eps_, w_eps);
-  const double phi_w_eps = eps_net.value;           // φε ŵε
-  const double dx_w_eps = eps_net.gradient[0];      // ∂φε/∂x ŵε
-  const double dfd_w_eps = eps_net.gradient[1];     // ∂φε/∂Fd ŵε
-  const double ds_w_eps = eps_net.gradient[2];      // ∂φε/∂s ŵε
+  const double phi_w_eps = eps_net.value;                                   // φε ŵε
+  const double dx_w_eps = eps_net.gradient[0];                              // ∂φε/∂x ŵε
+  const double dfd_w_eps = eps_net.gradient[1];                             // ∂φε/∂Fd ŵε
+  const double ds_w_eps = eps_net.gradient[2];                              // ∂φε/∂s ŵε
   const double phi_w_alpha = lattice_alpha_.dot(features_alpha_, w_alpha);  // φα ŵα ≈ Ḟm (16)
 
-  const double force_excess = -fm + fc;                             // (−Fm + Fc)
+  const double force_excess = -fm + fc;                                   // (−Fm + Fc)
   const double first_stage = -phi_w_eps + lambda * fd_dot - p_.g1 * t.s;  // in (20), (21)
-  t.alpha_n = fm + first_stage / p_hat;                                    // (20)
-  t.z_n = fc - t.alpha_n;                                                  // (19)
-  t.s_hat_dot = -lambda * fd_dot + phi_w_eps + p_hat * force_excess;       // (22)
+  t.alpha_n = fm + first_stage / p_hat;                                   // (20)
+  t.z_n = fc - t.alpha_n;                                                 // (19)
+  t.s_hat_dot = -lambda * fd_dot + phi_w_eps + p_hat * force_excess;      // (22)
 
   const double s_gain = ds_w_eps + p_.g1;  // (∂φε/∂s ŵε + G1)
   // The z-coupling the tuning functions add in (23) and (25); zero for baseline B.
@@ -89,15 +89,16 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
 
   // φε ŵ̇ε without forming ŵ̇ε: ŵ̇ε = βε(φεᵀ(coupling + s) − νε ŵε)   (23), (24)
   const double phi_w_eps_dot =
-      p_.beta_eps * (lattice_eps_.phi_squared_norm(features_eps_) * (coupling + t.s) - p_.nu_eps * phi_w_eps);
+      p_.beta_eps *
+      (lattice_eps_.phi_squared_norm(features_eps_) * (coupling + t.s) - p_.nu_eps * phi_w_eps);
 
   const double fm_dot_estimate = truth ? truth->measured_force_dot_nps : phi_w_alpha;
   const double s_dot_estimate = truth ? truth->s_dot : t.s_hat_dot;
   t.alpha_hat_dot = fm_dot_estimate - t.p_hat_dot * first_stage / (p_hat * p_hat) +
                     (-phi_w_eps_dot - (dx_w_eps * in.velocity_mps + dfd_w_eps * fd_dot) +
                      lambda * fd_ddot - s_gain * s_dot_estimate) /
-                        p_hat;                                             // (21)
-  t.fc_dot_nps = t.alpha_hat_dot - t.s * p_hat - p_.g2 * t.z_n;            // (17)
+                        p_hat;                                   // (21)
+  t.fc_dot_nps = t.alpha_hat_dot - t.s * p_hat - p_.g2 * t.z_n;  // (17)
 
   if (state_dot != nullptr) {
     StateRef& dot = *state_dot;

@@ -31,7 +31,7 @@ struct BacksteppingTerms {
 // Replacements for the two estimated rates in (21), for checking (21) against a
 // finite difference of (20) along a trajectory.
 struct TrueRates {
-  double s_dot = 0.0;                  // replaces ŝ̇ (22)
+  double s_dot = 0.0;                   // replaces ŝ̇ (22)
   double measured_force_dot_nps = 0.0;  // replaces φα ŵα (16)
 };
 

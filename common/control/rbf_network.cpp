@@ -130,17 +130,19 @@ void axis_basis(int runtime_n, double u, double slope, double* value, double* de
   const int nearest = static_cast<int>(clamped + 0.5);
   const double d = u - nearest;
   // e_{j+1}/e_j = exp(2(u − j) − 1): one exponential each way, then × e^{−2} per step.
+  // The two starting ratios multiply to e^{−2}: one exponential serves both.
+  const double up = std::exp(2.0 * d - 1.0);
   value[nearest] = 1.0;
   double sum = 1.0;
   if (nearest + 1 < n) {
-    double ratio = std::exp(2.0 * d - 1.0);
+    double ratio = up;
     for (int j = nearest + 1; j < n; ++j, ratio *= kExpMinus2) {
       value[j] = value[j - 1] * ratio;
       sum += value[j];
     }
   }
   if (nearest > 0) {
-    double ratio = std::exp(-2.0 * d - 1.0);
+    double ratio = kExpMinus2 / up;  // exp(−2d − 1)
     for (int j = nearest - 1; j >= 0; --j, ratio *= kExpMinus2) {
       value[j] = value[j + 1] * ratio;
       sum += value[j];
@@ -160,8 +162,7 @@ void axis_basis(int runtime_n, double u, double slope, double* value, double* de
 
 }  // namespace
 
-void RbfLattice::evaluate_axis(int input, double q, RbfFeatures& out,
-                               bool with_derivative) const {
+void RbfLattice::evaluate_axis(int input, double q, RbfFeatures& out, bool with_derivative) const {
   const int n = counts_[input];
   double* value = out.axis_value[input].data();
   double* derivative = with_derivative ? out.axis_derivative[input].data() : nullptr;

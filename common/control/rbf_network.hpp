@@ -3,7 +3,7 @@
 // σ_k the lattice spacing of input k. Because the lattice is a tensor product,
 // Σ_j g_j factorises per input, so φ is the outer product of three normalized
 // 1-D bases; and because the centres are evenly spaced one spacing apart, each
-// 1-D basis follows from two exponentials by recursion (≤ 6 per network, not 63).
+// 1-D basis follows from one exponential by recursion (3 per network, not 63).
 // Products with weights are tensor contractions, so neither φ nor ∂φ/∂q is
 // ever formed on the control path.
 #pragma once

@@ -37,8 +37,7 @@ enum class Comparison {
 // compared here.
 ClaimCheck ratio_claim(std::string claim, std::string metric, double paper_ratio,
                        const std::optional<double>& c, const std::optional<double>& other,
-                       double scale, const char* unit,
-                       Comparison comparison = Comparison::kRatio) {
+                       double scale, const char* unit, Comparison comparison = Comparison::kRatio) {
   ClaimCheck check;
   check.claim = std::move(claim);
   check.metric = std::move(metric);
@@ -46,8 +45,8 @@ ClaimCheck ratio_claim(std::string claim, std::string metric, double paper_ratio
   char paper[32];
   std::snprintf(paper, sizeof paper, "%.2f", paper_ratio);
   check.paper = comparison == Comparison::kNoWorse ? "≤ 1 (no rougher)"
-                : paper_ratio == 1.0                ? "≈ 1 (comparable)"
-                                                    : paper;
+                : paper_ratio == 1.0               ? "≈ 1 (comparable)"
+                                                   : paper;
   check.note = "C " + format_value(c, scale, unit) + ", other " + format_value(other, scale, unit);
   if (!c || !other || *other == 0.0) {
     check.verdict = ClaimVerdict::kUndefined;
@@ -78,6 +77,10 @@ ClaimCheck settling_claim(std::string claim, double paper_ratio, const Metrics& 
   if (c.collision_settling_s && !other.collision_settling_s) {
     check.verdict = ClaimVerdict::kDirectionOnly;
     check.note += "; C settles, the baseline does not";
+  } else if (!c.collision_settling_s && c.contact_time_s) {
+    // Never settling is the opposite of settling faster, not a missing number.
+    check.verdict = ClaimVerdict::kNotReproduced;
+    check.note += "; C never settles within the run";
   }
   return check;
 }
@@ -108,21 +111,20 @@ std::vector<ClaimCheck> check_claims(const ControllerMetrics& m) {
   }
   checks.push_back(rise);
 
-  checks.push_back(ratio_claim("puncture overshoot 50% less than A", "puncture_overshoot_mps",
-                               0.5, m.tuning.puncture_overshoot_mps,
-                               m.direct.puncture_overshoot_mps, 1e3, "mm/s"));
-  checks.push_back(ratio_claim("puncture overshoot 25% less than B", "puncture_overshoot_mps",
-                               0.75, m.tuning.puncture_overshoot_mps,
+  checks.push_back(ratio_claim("puncture overshoot 50% less than A", "puncture_overshoot_mps", 0.5,
+                               m.tuning.puncture_overshoot_mps, m.direct.puncture_overshoot_mps,
+                               1e3, "mm/s"));
+  checks.push_back(ratio_claim("puncture overshoot 25% less than B", "puncture_overshoot_mps", 0.75,
+                               m.tuning.puncture_overshoot_mps,
                                m.backstepping.puncture_overshoot_mps, 1e3, "mm/s"));
-  checks.push_back(settling_claim("settling after collision 90% shorter than A", 0.1, m.tuning,
-                                  m.direct));
-  checks.push_back(settling_claim("settling after collision 70% shorter than B", 0.3, m.tuning,
-                                  m.backstepping));
+  checks.push_back(
+      settling_claim("settling after collision 90% shorter than A", 0.1, m.tuning, m.direct));
+  checks.push_back(
+      settling_claim("settling after collision 70% shorter than B", 0.3, m.tuning, m.backstepping));
   checks.push_back(ratio_claim("impact force 60% less than A", "impact_force_n", 0.4,
                                m.tuning.impact_force_n, m.direct.impact_force_n, 1e3, "mN"));
   checks.push_back(ratio_claim("impact force comparable to B", "impact_force_n", 1.0,
-                               m.tuning.impact_force_n, m.backstepping.impact_force_n, 1e3,
-                               "mN"));
+                               m.tuning.impact_force_n, m.backstepping.impact_force_n, 1e3, "mN"));
   checks.push_back(ratio_claim("control signal as smooth as A", "control_tv_n", 1.0,
                                m.tuning.control_tv_n, m.direct.control_tv_n, 1e3, "mN",
                                Comparison::kNoWorse));

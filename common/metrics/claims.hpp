@@ -20,12 +20,12 @@ enum class ClaimVerdict {
 std::string_view verdict_name(ClaimVerdict verdict);
 
 struct ClaimCheck {
-  std::string claim;          // e.g. "puncture overshoot, C vs A"
-  std::string metric;         // the REFERENCE §8 metric compared
-  std::string paper;          // the paper's figure, as a ratio C/X or a value
+  std::string claim;   // e.g. "puncture overshoot, C vs A"
+  std::string metric;  // the REFERENCE §8 metric compared
+  std::string paper;   // the paper's figure, as a ratio C/X or a value
   double paper_value = 0.0;
   std::optional<double> measured;  // ratio C/X (or C's value for the rise time)
-  std::string note;           // why undefined, or what the numbers are
+  std::string note;                // why undefined, or what the numbers are
   ClaimVerdict verdict = ClaimVerdict::kUndefined;
 };
 

@@ -80,7 +80,8 @@ Metrics MetricsAccumulator::result() const {
   }
   if (m.contact_time_s && m.finite) {
     if (settled_since_s_) m.collision_settling_s = *settled_since_s_ - *m.contact_time_s;
-    if (settled_wide_since_s_) m.collision_settling_20_s = *settled_wide_since_s_ - *m.contact_time_s;
+    if (settled_wide_since_s_)
+      m.collision_settling_20_s = *settled_wide_since_s_ - *m.contact_time_s;
   }
   if (!m.finite) {
     m.rise_time_s.reset();

@@ -29,8 +29,7 @@ class CommandFilter {
   bool is_exact() const { return p_.mode == CommandFilterMode::kExact; }
   ForceReference reference(const CommandFilterState& state, const ForceCommand& command) const;
   // d/dt of the filter state (zero in exact mode: the filter holds no state).
-  CommandFilterState derivative(const CommandFilterState& state,
-                                const ForceCommand& command) const;
+  CommandFilterState derivative(const CommandFilterState& state, const ForceCommand& command) const;
 
  private:
   CommandFilterParams p_;

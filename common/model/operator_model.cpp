@@ -31,8 +31,7 @@ OperatorOutput OperatorModel::output(const OperatorState& state,
   return out;
 }
 
-void OperatorModel::step(OperatorState& state, const OperatorPerception& seen,
-                         double dt_s) const {
+void OperatorModel::step(OperatorState& state, const OperatorPerception& seen, double dt_s) const {
   const double velocity_error = p_.desired_velocity_mps - seen.velocity_mps;
   const double lag = p_.lag_rad_per_s;
   // State (I, F): İ = e_v (MOVE only), Ḟ = lag·(u(I) − F).

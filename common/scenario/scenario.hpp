@@ -34,8 +34,8 @@ struct OperatorParams {
   double proportional_gain_n_s_per_m = 1.0;
   double integral_gain_n_per_m = 2.0;
   double lag_rad_per_s = 25.0;
-  double push_force_n = 0.005;          // eq. 30, after perceived contact
-  double contact_position_m = 0.015;    // received x at which PUSH latches
+  double push_force_n = 0.005;        // eq. 30, after perceived contact
+  double contact_position_m = 0.015;  // received x at which PUSH latches
 };
 
 // The outer loop's transport delay when no impairment spec is given (§7 #3).

@@ -26,7 +26,8 @@ class ConstantDelayChannel final : public Channel<Sample> {
  public:
   ConstantDelayChannel(std::int64_t delay_ns, std::int64_t send_period_ns)
       : delay_ns_(delay_ns),
-        slots_(static_cast<std::size_t>(delay_ns / std::max<std::int64_t>(send_period_ns, 1)) + 4) {}
+        slots_(static_cast<std::size_t>(delay_ns / std::max<std::int64_t>(send_period_ns, 1)) + 4) {
+  }
 
   void send(std::int64_t now_ns, const Sample& sample) override {
     if (count_ == slots_.size()) grow();

@@ -8,9 +8,7 @@ namespace ffteleop {
 
 std::int64_t seconds_to_ns(double seconds) { return std::llround(seconds * 1e9); }
 
-std::int64_t step_ns(const Scenario& scenario) {
-  return seconds_to_ns(scenario.simulation.step_s);
-}
+std::int64_t step_ns(const Scenario& scenario) { return seconds_to_ns(scenario.simulation.step_s); }
 
 SimulationLinks constant_delay_links(const Scenario& scenario) {
   const std::int64_t period = step_ns(scenario);
@@ -35,8 +33,8 @@ SimulationResult Simulator::run(TraceObserver* observer) {
   const std::int64_t steps = std::llround(scenario_.simulation.duration_s / dt_s);
 
   OperatorState operator_state = operator_model.initial_state();
-  OperatorPerception seen{scenario_.plant.initial_position_m,
-                          scenario_.plant.initial_velocity_mps, 0.0};
+  OperatorPerception seen{scenario_.plant.initial_position_m, scenario_.plant.initial_velocity_mps,
+                          0.0};
   ForceCommand applied;  // zero force until the first command arrives
   std::uint64_t command_seq = 0;
   std::uint64_t state_seq = 0;

@@ -22,7 +22,7 @@ namespace ffteleop {
 struct TraceRow {
   double t_s = 0.0;
   SlaveOutput slave;
-  ForceCommand applied_command;  // as received by the slave (delayed)
+  ForceCommand applied_command;    // as received by the slave (delayed)
   OperatorOutput operator_output;  // as produced on the master at t
   ControllerDiagnostics controller;
 };

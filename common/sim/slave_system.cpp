@@ -64,8 +64,7 @@ ControlInput SlaveSystem::control_input(const Eigen::VectorXd& y,
 
 double SlaveSystem::feedthrough_force_n(const ForceCommand& command, double dt_s) const {
   const ControlInput in = control_input(state_, command);
-  const double requested =
-      controller_->control_force_n(state_.tail(controller_->state_size()), in);
+  const double requested = controller_->control_force_n(state_.tail(controller_->state_size()), in);
   const double max_change = scenario_.actuator.max_abs_force_rate_nps * dt_s;
   return std::clamp(requested, applied_force_n_ - max_change, applied_force_n_ + max_change);
 }

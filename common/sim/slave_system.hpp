@@ -64,7 +64,7 @@ class SlaveSystem {
   double feedthrough_force_n(const ForceCommand& command, double dt_s) const;
   // Writes ẏ and returns Ḟc; `held_force_n` replaces the controller's Fc when set.
   double derivative(const Eigen::VectorXd& y, const ForceCommand& command,
-                  const double* held_force_n, Eigen::VectorXd& y_dot) const;
+                    const double* held_force_n, Eigen::VectorXd& y_dot) const;
   double force_at(const Eigen::VectorXd& y, const ControlInput& in,
                   const double* held_force_n) const;
 

@@ -2,6 +2,9 @@
 // Targets (issue #2): a tuning-function step ≤ 1 µs; the three runs ≤ 150 ms together.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "common/control/controller_factory.hpp"
 #include "common/model/operator_model.hpp"
 #include "common/sim/simulator.hpp"
@@ -9,6 +12,10 @@
 
 namespace ffteleop {
 namespace {
+
+// The machines are shared and noisy: the fastest repetition is the best
+// estimate of what the code costs, so report it beside mean and median.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 // One control step as the simulator does it: slave output, RK4 of controller +
 // plant + command filter, RK4 of the operator. Driven along the paper scenario's
@@ -38,7 +45,7 @@ void BM_TuningStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_TuningStep);
+BENCHMARK(BM_TuningStep)->ComputeStatistics("min", fastest);
 
 void BM_PaperRun(benchmark::State& state) {
   const auto kind = static_cast<ControllerKind>(state.range(0));
@@ -53,7 +60,8 @@ BENCHMARK(BM_PaperRun)
     ->Arg(static_cast<int>(ControllerKind::kDirect))
     ->Arg(static_cast<int>(ControllerKind::kBackstepping))
     ->Arg(static_cast<int>(ControllerKind::kTuning))
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
 
 // The three runs back to back, the figure the target is stated for.
 void BM_PaperRunAllThree(benchmark::State& state) {
@@ -66,7 +74,7 @@ void BM_PaperRunAllThree(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_PaperRunAllThree)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRunAllThree)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 }  // namespace
 }  // namespace ffteleop

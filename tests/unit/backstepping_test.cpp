@@ -48,8 +48,8 @@ struct Sample {
 std::vector<Sample> trajectory(UpdateLaw law, double h, int steps) {
   const Scenario scenario = tissue_scenario();
   const BacksteppingController probe(scenario.backstepping, scenario.actuator, law);
-  SlaveSystem slave(scenario, std::make_unique<BacksteppingController>(
-                                  scenario.backstepping, scenario.actuator, law));
+  SlaveSystem slave(scenario, std::make_unique<BacksteppingController>(scenario.backstepping,
+                                                                       scenario.actuator, law));
   randomize_weights(slave, probe, 11);
   ForceCommand command;
   command.force_n = 0.002;
@@ -63,11 +63,11 @@ std::vector<Sample> trajectory(UpdateLaw law, double h, int steps) {
     const SlaveOutput o = slave.output(command);
     // Ḟm in the tissue: d/dt[K_t(x)·x + Dm ẋ], K_t' = 2q x / depth².
     const double x = in.position_m, v = in.velocity_mps, a = o.acceleration_mps2;
-    const double k_t = env.tissue_stiffness_base_n_per_m +
-                       env.tissue_stiffness_quadratic_n_per_m * x * x /
-                           (env.tissue_depth_m * env.tissue_depth_m);
-    const double dk_dx =
-        2.0 * env.tissue_stiffness_quadratic_n_per_m * x / (env.tissue_depth_m * env.tissue_depth_m);
+    const double k_t =
+        env.tissue_stiffness_base_n_per_m +
+        env.tissue_stiffness_quadratic_n_per_m * x * x / (env.tissue_depth_m * env.tissue_depth_m);
+    const double dk_dx = 2.0 * env.tissue_stiffness_quadratic_n_per_m * x /
+                         (env.tissue_depth_m * env.tissue_depth_m);
     const double fm_dot = (dk_dx * x + k_t) * v + env.tissue_damping_n_s_per_m * a;
     TrueRates truth;
     truth.measured_force_dot_nps = fm_dot;

@@ -42,7 +42,7 @@ TEST(Plant, FreeSpaceSteadyVelocityIsForceOverDamping) {
   scenario.plant.initial_position_m = 0.001;
   SlaveSystem slave(scenario, make_controller(ControllerKind::kDirect, scenario));
   ForceCommand command;
-  command.force_n = 0.0002;  // Ks = 1: Fc = 0.2 mN
+  command.force_n = 0.0002;                                     // Ks = 1: Fc = 0.2 mN
   for (int k = 0; k < 100000; ++k) slave.step(command, 0.001);  // τ = M/Dr = 5 s; 20 τ
   const SlaveOutput out = slave.output(command);
   EXPECT_NEAR(out.velocity_mps, 0.0002 / 0.1, 1e-10);

@@ -76,8 +76,7 @@ TEST_F(PaperScenario, MetricsMatchTheReferenceValues) {
     } else {
       EXPECT_FALSE(m.collision_settling_s.has_value()) << "reference: not settled";
     }
-    expect_close("collision_settling_20_s", m.collision_settling_20_s,
-                 ref.collision_settling_20_s);
+    expect_close("collision_settling_20_s", m.collision_settling_20_s, ref.collision_settling_20_s);
     expect_close("impact_force_n", m.impact_force_n, ref.impact_force_n);
     expect_close("peak_contact_force_n", m.peak_contact_force_n, ref.peak_contact_force_n);
     expect_close("final Fm", m.final_measured_force_n, ref.final_measured_force_n);
@@ -105,7 +104,8 @@ TEST_F(PaperScenario, ClaimTableIsHonestAboutTheLiteralConfiguration) {
   EXPECT_EQ(claims[1].verdict, ClaimVerdict::kDirectionOnly);
   EXPECT_NEAR(*claims[2].measured, 1.0, 0.01);
   EXPECT_EQ(claims[2].verdict, ClaimVerdict::kNotReproduced);
-  EXPECT_EQ(claims[3].verdict, ClaimVerdict::kUndefined);
+  EXPECT_EQ(claims[3].verdict, ClaimVerdict::kNotReproduced);  // C never settles, A does
+  EXPECT_FALSE(claims[3].measured.has_value());
   EXPECT_EQ(claims[5].verdict, ClaimVerdict::kNotReproduced);  // impact force is higher
   EXPECT_EQ(claims[0].verdict, ClaimVerdict::kNotReproduced);  // C rises slower than A
 }
@@ -130,10 +130,15 @@ TEST(PaperCalibrated, ReproducesTheReferenceStudysCalibratedFigures) {
 class RowCollector final : public TraceObserver {
  public:
   void on_row(const TraceRow& r) override {
-    const double values[] = {r.t_s, r.slave.position_m, r.slave.velocity_mps,
-                             r.slave.measured_force_n, r.slave.control_force_n,
-                             r.slave.desired.force_n, r.applied_command.force_n,
-                             r.controller.p_hat, r.controller.w_eps_norm};
+    const double values[] = {r.t_s,
+                             r.slave.position_m,
+                             r.slave.velocity_mps,
+                             r.slave.measured_force_n,
+                             r.slave.control_force_n,
+                             r.slave.desired.force_n,
+                             r.applied_command.force_n,
+                             r.controller.p_hat,
+                             r.controller.w_eps_norm};
     for (double v : values) rows.push_back(v);
   }
   std::vector<double> rows;
@@ -147,9 +152,8 @@ TEST(Determinism, TwoRunsGiveBitIdenticalTraces) {
     Simulator(s, kind).run(&first);
     Simulator(s, kind).run(&second);
     ASSERT_EQ(first.rows.size(), second.rows.size());
-    EXPECT_EQ(std::memcmp(first.rows.data(), second.rows.data(),
-                          first.rows.size() * sizeof(double)),
-              0);
+    EXPECT_EQ(
+        std::memcmp(first.rows.data(), second.rows.data(), first.rows.size() * sizeof(double)), 0);
   }
 }
 

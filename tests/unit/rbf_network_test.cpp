@@ -56,8 +56,8 @@ TEST(RbfLattice, MatchesTheUnfactorisedDefinition) {
         const int idx[3] = {i0, i1, i2};
         double exponent = 0.0;
         for (int k = 0; k < 3; ++k) {
-          const double sigma = (kEpsLattice.axes[k].max - kEpsLattice.axes[k].min) /
-                               (kEpsLattice.axes[k].count - 1);
+          const double sigma =
+              (kEpsLattice.axes[k].max - kEpsLattice.axes[k].min) / (kEpsLattice.axes[k].count - 1);
           const double d = (q[k] - lattice.centre(k, idx[k])) / sigma;
           exponent -= d * d;
         }
