@@ -9,6 +9,8 @@ add_library(ffteleop_core
   control/controller_factory.cpp
   metrics/metrics.cpp
   metrics/claims.cpp
+  safety/safety_supervisor.cpp
+  safety/sample_validator.cpp
   sim/slave_system.cpp
   sim/simulator.cpp
 )

@@ -96,9 +96,25 @@ struct ActuatorParams {
   double max_abs_force_rate_nps = 10.0;
 };
 
+// The live slave's safe hold (ACTIVE → SAFE_HOLD → ACTIVE) and command checks.
+// Live only: the offline simulator's links never go silent.
+struct SafetyParams {
+  // Our freshness watchdog: no accepted command for this long → SAFE_HOLD. Fast
+  // DDS counts a deadline only after a first sample and fires ~1 ms early.
+  double command_timeout_s = 0.02;
+  // DDS requested-deadline misses in a row (no accepted command between) → SAFE_HOLD.
+  int deadline_misses_to_hold = 2;
+  double hold_ramp_s = 0.5;    // the applied command ramps to zero over this time
+  double resume_ramp_s = 0.2;  // ... and back to full after resuming
+  int fresh_commands_to_resume = 20;
+  double max_abs_operator_force_n = 1.0;  // larger commands are rejected as out of range
+  double max_command_age_s =
+      0.0;  // older sender stamps are rejected; 0: no check (clocks may differ)
+};
+
 struct SimulationParams {
   double duration_s = 60.0;
-  double step_s = 0.001;  // RK4 step (REFERENCE §7 #10)
+  double step_s = 0.001;  // RK4 step (REFERENCE §7 #10), also the live loops' period
 };
 
 struct Scenario {
@@ -112,6 +128,7 @@ struct Scenario {
   DirectForceParams direct;
   BacksteppingParams backstepping;
   ActuatorParams actuator;
+  SafetyParams safety;
 };
 
 }  // namespace ffteleop

@@ -193,6 +193,21 @@ std::vector<Field> fields(Scenario& s) {
   add_lattice(f, "backstepping.rbf_alpha", s.backstepping.rbf_alpha, kRbfAlphaAxes);
   f.push_back({"actuator.max_abs_force_n", &s.actuator.max_abs_force_n, kPositive});
   f.push_back({"actuator.max_abs_force_rate_nps", &s.actuator.max_abs_force_rate_nps, kPositive});
+  constexpr Range kRamp{.lo = 0.0, .hi = 60.0, .lo_open = true};
+  const std::initializer_list<Field> safety = {
+      {"safety.command_timeout_s",
+       &s.safety.command_timeout_s,
+       {.lo = 0.0, .hi = 10.0, .lo_open = true}},
+      {"safety.deadline_misses_to_hold", &s.safety.deadline_misses_to_hold, {.lo = 1, .hi = 1000}},
+      {"safety.hold_ramp_s", &s.safety.hold_ramp_s, kRamp},
+      {"safety.resume_ramp_s", &s.safety.resume_ramp_s, kRamp},
+      {"safety.fresh_commands_to_resume",
+       &s.safety.fresh_commands_to_resume,
+       {.lo = 1, .hi = 100000}},
+      {"safety.max_abs_operator_force_n", &s.safety.max_abs_operator_force_n, kPositive},
+      {"safety.max_command_age_s", &s.safety.max_command_age_s, kNonNegative},
+  };
+  f.insert(f.end(), safety);
   return f;
 }
 
