@@ -25,8 +25,13 @@ endif()
 
 configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ffteleop/version.hpp @ONLY)
 
+# Every program lands in build/bin, as it will in an installed tree.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 add_subdirectory(idl)
 add_subdirectory(common)
+add_subdirectory(master)
+add_subdirectory(slave)
 add_subdirectory(lab)
 
 enable_testing()

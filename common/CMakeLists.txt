@@ -22,3 +22,25 @@ target_compile_options(ffteleop_core PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:
 
 # Edge: scenario files in protobuf text format <-> typed Scenario.
 add_subdirectory(scenario)
+
+# Edges: real-time loop helpers, and the command-line options all programs share.
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(Threads REQUIRED)
+add_library(ffteleop_rt rt/realtime.cpp)
+target_include_directories(ffteleop_rt PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ffteleop_rt PUBLIC Threads::Threads PRIVATE ffteleop_warnings)
+
+add_library(ffteleop_cli cli/scenario_options.cpp cli/program_options.cpp)
+target_link_libraries(ffteleop_cli
+  PUBLIC ffteleop_scenario_io ffteleop_rt Boost::program_options
+  PRIVATE ffteleop_warnings)
+
+# Edges: DDS endpoints and crash-tolerant recordings.
+add_subdirectory(dds)
+add_subdirectory(record)
+
+# What the live programs share on top of the edges: event monitoring, headers.
+add_library(ffteleop_live live/event_monitor.cpp live/recording_header.cpp)
+target_link_libraries(ffteleop_live
+  PUBLIC ffteleop_dds ffteleop_record ffteleop_scenario_io ffteleop_core
+  PRIVATE ffteleop_warnings)

@@ -2,6 +2,7 @@
 # experiments). To add a message file, append it to FFTELEOP_PROTOS.
 set(FFTELEOP_PROTOS
   scenario.proto
+  recording.proto
 )
 
 # Generated into <build>/generated/idl so that code includes "idl/<name>.pb.h";
@@ -14,3 +15,6 @@ protobuf_generate(TARGET ffteleop_proto LANGUAGE cpp PROTOC_OUT_DIR ${FFTELEOP_P
 # SYSTEM: generated headers are not held to our -Werror warnings.
 target_include_directories(ffteleop_proto SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ffteleop_proto PUBLIC protobuf::libprotobuf)
+
+# DDS types (fastddsgen on ffteleop.idl): target ffteleop_dds_types.
+add_subdirectory(dds)

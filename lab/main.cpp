@@ -8,6 +8,8 @@
 
 #include "common/scenario/scenario_io.hpp"
 #include "ffteleop/version.hpp"
+#include "lab/report_command.hpp"
+#include "lab/run_command.hpp"
 #include "lab/sim_command.hpp"
 
 namespace {
@@ -18,6 +20,9 @@ constexpr const char* kUsage =
     "Commands:\n"
     "  sim      offline, deterministic simulation of the paper scenario; --report writes\n"
     "           the reproduction report (claims, metrics, figures)\n"
+    "  run      the live experiment on localhost: ffteleop-slave and ffteleop-master as\n"
+    "           separate processes over Fast DDS, then the live report\n"
+    "  report   recordings of live runs -> trace CSV, metrics, delay statistics, figures\n"
     "\n"
     "Run 'ffteleop <command> --help' for a command's options.\n"
     "Options: --help, --version\n";
@@ -40,6 +45,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (command == "sim") return ffteleop::run_sim_command(argc - 1, argv + 1);
+    if (command == "run") return ffteleop::run_run_command(argc - 1, argv + 1);
+    if (command == "report") return ffteleop::run_report_command(argc - 1, argv + 1);
     std::cerr << "ffteleop: unknown command '" << command << "' (try 'ffteleop --help')\n";
     return 2;
   } catch (const ffteleop::ConfigError& e) {

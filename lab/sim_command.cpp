@@ -14,7 +14,7 @@
 #include "lab/figures.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/report.hpp"
-#include "lab/scenario_options.hpp"
+#include "common/cli/scenario_options.hpp"
 #include "lab/trace_csv.hpp"
 
 namespace ffteleop {

@@ -1,4 +1,4 @@
-#include "lab/scenario_options.hpp"
+#include "common/cli/scenario_options.hpp"
 
 #include <map>
 #include <sstream>

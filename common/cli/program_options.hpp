@@ -1,0 +1,26 @@
+// Options every live program shares: DDS domain and profiles, recording, --rt.
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <string>
+
+#include "common/rt/realtime.hpp"
+
+namespace ffteleop {
+
+struct LiveOptions {
+  int domain_id = 0;
+  std::string dds_profiles;  // empty: the installed/source default
+  std::string record_path;   // empty: no recording
+  rt::RtOptions rt;
+
+  void add_to(boost::program_options::options_description& options,
+              const std::string& default_record);
+};
+
+// Parses argv into vm with the given options; prints help and returns false
+// for --help/--version. Throws boost::program_options::error on bad input.
+bool parse_command_line(int argc, char** argv, const boost::program_options::options_description& options,
+                        const char* program, boost::program_options::variables_map& vm);
+
+}  // namespace ffteleop

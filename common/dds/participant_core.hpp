@@ -1,0 +1,33 @@
+// Internal to ffteleop_dds: the Fast DDS entities behind a Participant.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <string>
+
+namespace ffteleop::dds::detail {
+
+inline constexpr const char* kCommandTopic = "ffteleop/command";
+inline constexpr const char* kStateTopic = "ffteleop/state";
+
+// Shared by the Participant and its endpoints (each holds a shared_ptr), so
+// whichever is destroyed last deletes the DDS entities, never twice and never
+// while a DataWriter or DataReader still uses them.
+struct ParticipantCore {
+  ParticipantCore() = default;
+  ~ParticipantCore();
+  ParticipantCore(const ParticipantCore&) = delete;
+  ParticipantCore& operator=(const ParticipantCore&) = delete;
+
+  std::string profiles_file;
+  int domain_id = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
+  eprosima::fastdds::dds::Topic* command_topic = nullptr;
+  eprosima::fastdds::dds::Topic* state_topic = nullptr;
+};
+
+}  // namespace ffteleop::dds::detail

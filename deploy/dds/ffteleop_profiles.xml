@@ -1,0 +1,282 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Fast DDS 2.9 QoS profiles of ffteleop (INTERFACES.md, "DDS topics").
+  Loaded by common/dds (ffteleop::dds::Participant); QoS lives here, not in
+  code. Override the file with $FFTELEOP_DDS_PROFILES or ParticipantOptions.
+
+  Profiles:
+    ffteleop_participant_loopback   participant: UDPv4 on 127.0.0.1 only
+    ffteleop_command_writer/_reader  ffteleop/command (master -> slave)
+    ffteleop_state_writer/_reader    ffteleop/state   (slave -> master)
+
+  The four endpoint profiles carry the same QoS; Fast DDS 2.9 has no profile
+  inheritance, so it is repeated. Keep them identical unless measured.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <!--
+        The only transport: UDPv4 bound to the loopback interface. By default
+        Fast DDS announces discovery by multicast on every interface, so a
+        "local" run would also send onto the machine's network.
+      -->
+      <transport_descriptor>
+        <transport_id>ffteleop_udpv4_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+        <!--
+          An initial peer without a port stands for the well-known ports of
+          participant ids 0..range-1 on that host. The default 4 is too few for
+          a lab run plus a DDS tool or two on one domain; 10 costs 10 small
+          announcement datagrams per lease announcement, on loopback.
+        -->
+        <maxInitialPeersRange>10</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="ffteleop_participant_loopback">
+      <rtps>
+        <!-- No built-in UDPv4-on-all-interfaces and no shared memory: the one
+             transport above. UDP-only is also what PLATFORM.md's latency
+             figures were measured with. -->
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>ffteleop_udpv4_loopback</transport_id>
+        </userTransports>
+        <!-- User data (the two streams) to 127.0.0.1, unicast. -->
+        <defaultUnicastLocatorList>
+          <locator>
+            <udpv4>
+              <address>127.0.0.1</address>
+            </udpv4>
+          </locator>
+        </defaultUnicastLocatorList>
+        <builtin>
+          <!--
+            Discovery without multicast (loopback carries none): listen on the
+            unicast metatraffic port on 127.0.0.1 (port 0 = the RTPS
+            well-known port of this domain and participant id). Giving a
+            unicast list and no multicast list is what leaves the default
+            multicast locator (239.255.0.1) out.
+          -->
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <!-- ... and announce ourselves to the well-known unicast ports of
+               participant ids 0..9 on 127.0.0.1 (maxInitialPeersRange). -->
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+          <discovery_config>
+            <!--
+              Participant lease 4 s, announced every 1 s (default 20 s / 3 s).
+              A participant that misses the first announcements of a peer is
+              found at the next periodic one: 1 s at worst instead of 3 s. A
+              killed peer is dropped (its endpoints unmatched) after 4 s
+              instead of 20 s; three lost announcements in a row are
+              tolerated. Liveliness of the streams is much faster, see below.
+            -->
+            <leaseDuration>
+              <sec>4</sec>
+              <nanosec>0</nanosec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>1</sec>
+              <nanosec>0</nanosec>
+            </leaseAnnouncement>
+            <!-- Default count (5), shorter period (default 100 ms): a peer
+                 starting at the same time is found within tens of ms. -->
+            <initialAnnouncements>
+              <count>5</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
+      Endpoint QoS, the same for the four stream endpoints:
+      * BEST_EFFORT on writer AND reader: Fast DDS's defaults differ (writer
+        RELIABLE, reader BEST_EFFORT). A 1 kHz control stream wants the newest
+        sample now, never a retransmission of an old one (RELIABLE measured
+        2-4x the round trip here).
+      * KEEP_LAST 1: only the newest sample matters; the reader acts on the
+        newest seq.
+      * VOLATILE: a late joiner must not get a stale command.
+      * DEADLINE 10 ms on writer and reader (offered <= requested, so they
+        match): ten 1 ms periods. Fast DDS reports a miss about 1 ms early and
+        VM hiccups cause occasional false misses, so the slave's safe hold
+        uses a count or a margin, not one miss.
+      * LIVELINESS AUTOMATIC, lease 50 ms, asserted every 12.5 ms (lease / 4)
+        by the writer's participant: three assertions in a row may be lost or
+        late (VM hiccups) before a false loss, while a killed writer is still
+        reported within 50 ms. The announcement period must be shorter than
+        the lease or liveliness would lapse between assertions. Readers take
+        the same lease (offered <= requested).
+      * data_sharing OFF: Fast DDS turns data sharing on by itself for plain
+        types between processes on one host, bypassing the transport, and then
+        loses 0.2-0.8 % of samples at 1 kHz with KEEP_LAST 1 (PLATFORM.md).
+      * publishMode SYNCHRONOUS (writer): write() sends on the caller's thread,
+        no hop through Fast DDS's sending thread; best effort never waits.
+    -->
+    <data_writer profile_name="ffteleop_command_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>12500000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ffteleop_command_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_writer profile_name="ffteleop_state_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>12500000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ffteleop_state_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

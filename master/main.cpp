@@ -1,0 +1,128 @@
+// ffteleop-master: the operator side. A 1 kHz loop runs the operator model on
+// the state it receives (delayed by the network), publishes force commands with
+// Fh's exact derivatives, records everything, and reports when the slave is lost.
+#include <array>
+#include <exception>
+#include <iostream>
+
+#include "common/cli/program_options.hpp"
+#include "common/dds/endpoints.hpp"
+#include "common/live/event_monitor.hpp"
+#include "common/model/operator_model.hpp"
+#include "common/record/recording_writer.hpp"
+#include "common/rt/realtime.hpp"
+#include "common/safety/sample_validator.hpp"
+#include "common/scenario/scenario_io.hpp"
+#include "common/sim/simulator.hpp"
+#include "master/master_options.hpp"
+
+namespace ffteleop {
+namespace {
+
+int run(int argc, char** argv) {
+  MasterOptions options;
+  if (!options.parse(argc, argv)) return 0;
+  const Scenario& scenario = options.scenario;
+
+  rt::install_stop_signals();
+  for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
+    std::cerr << "ffteleop-master: warning: " << warning << "\n";
+  }
+  dds::Participant participant({options.live.domain_id, options.live.dds_profiles,
+                                "ffteleop_participant_loopback", "ffteleop-master"});
+  dds::CommandWriter commands(participant);
+  dds::StateReader states(participant);
+  RecordingWriter recording(options.live.record_path, options.header(argc, argv));
+  EventMonitor monitor(recording, "ffteleop-master");
+
+  // Start the operator's clock only once the slave listens, or its first
+  // commands would be lost to discovery (which can take seconds, PLATFORM.md).
+  if (!commands.wait_for_match(options.wait_for_slave) ||
+      !states.wait_for_match(options.wait_for_slave)) {
+    throw std::runtime_error("no slave matched on DDS domain " +
+                             std::to_string(options.live.domain_id) + " within " +
+                             std::to_string(options.wait_for_slave.count()) + " ms");
+  }
+
+  const OperatorModel operator_model(scenario.operator_model);
+  OperatorState operator_state = operator_model.initial_state();
+  OperatorPerception seen{scenario.plant.initial_position_m, scenario.plant.initial_velocity_mps,
+                          0.0};
+  StateValidator validator;
+  SlaveWatch slave_watch(scenario.safety.command_timeout_s);  // slave loss on our own deadline
+  std::array<dds::Received<SlaveState>, 64> batch;
+  std::uint64_t command_seq = 0;
+
+  const std::int64_t period_ns = step_ns(scenario);
+  const double dt_s = static_cast<double>(period_ns) * 1e-9;
+  const std::int64_t ticks = std::llround(options.duration_s / dt_s);
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, "");
+  rt::PeriodicTimer timer(period_ns);
+  for (std::int64_t k = 0; k < ticks && !rt::stop_requested(); ++k) {
+    const int missed = timer.wait();
+    const std::int64_t now_ns = rt::realtime_ns();
+    if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
+
+    // What the operator sees: the newest valid state.
+    bool fresh = false;
+    const std::size_t n = states.take(batch);
+    for (std::size_t i = 0; i < n; ++i) {
+      const RejectReason reason = validator.check(batch[i].sample);
+      recording.state_received({batch[i].sample, batch[i].source_stamp_ns,
+                                batch[i].reception_stamp_ns, reason == RejectReason::kNone,
+                                reason});
+      if (reason != RejectReason::kNone) {
+        monitor.rejected(now_ns, reason);
+        continue;
+      }
+      const SlaveState& s = batch[i].sample;
+      seen = {s.position_m, s.velocity_mps, s.acceleration_mps2};
+      slave_watch.slave_status(now_ns, s.status, monitor);
+      fresh = true;
+    }
+    const dds::EndpointStatus link = states.status();
+    monitor.update(now_ns, link);
+    slave_watch.update(now_ns, fresh, link, monitor);
+
+    operator_model.update_phase(operator_state, seen);
+    const OperatorOutput op = operator_model.output(operator_state, seen);
+    ForceCommand command;
+    command.seq = ++command_seq;
+    command.stamp_ns = now_ns;
+    command.force_n = op.force_n;
+    command.force_dot_nps = op.force_dot_nps;
+    command.force_ddot_nps2 = op.force_ddot_nps2;
+    command.phase = op.phase;
+    commands.write(command);
+    recording.command_sent(command, now_ns);
+    for (int step = 0; step <= std::min(missed, 100); ++step) {
+      operator_model.step(operator_state, seen, dt_s);
+    }
+  }
+  recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
+  std::uint64_t counts[kRejectReasonCount];
+  for (int r = 0; r < kRejectReasonCount; ++r) {
+    counts[r] = validator.rejected(static_cast<RejectReason>(r));
+  }
+  monitor.print_summary("states", counts);
+  recording.close();
+  return 0;
+}
+
+}  // namespace
+}  // namespace ffteleop
+
+int main(int argc, char** argv) {
+  try {
+    return ffteleop::run(argc, argv);
+  } catch (const boost::program_options::error& e) {
+    std::cerr << "ffteleop-master: " << e.what() << "\n";
+    return 2;
+  } catch (const ffteleop::ConfigError& e) {
+    std::cerr << "ffteleop-master: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ffteleop-master: " << e.what() << "\n";
+    return 1;
+  }
+}

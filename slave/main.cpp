@@ -1,0 +1,136 @@
+// ffteleop-slave: the robot side. A 1 kHz loop reads the newest command, lets
+// the safety supervisor decide how much of it to apply, steps the controller
+// and the simulated robot (the same SlaveSystem as `ffteleop sim`), publishes
+// the state and records everything.
+#include <array>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "common/cli/program_options.hpp"
+#include "common/cli/scenario_options.hpp"
+#include "common/control/controller_factory.hpp"
+#include "common/dds/endpoints.hpp"
+#include "common/live/event_monitor.hpp"
+#include "common/record/recording_writer.hpp"
+#include "common/rt/realtime.hpp"
+#include "common/safety/safety_supervisor.hpp"
+#include "common/safety/sample_validator.hpp"
+#include "common/scenario/scenario_io.hpp"
+#include "common/sim/simulator.hpp"
+#include "common/sim/slave_system.hpp"
+#include "slave/slave_options.hpp"
+
+namespace ffteleop {
+namespace {
+
+int run(int argc, char** argv) {
+  SlaveOptions options;
+  if (!options.parse(argc, argv)) return 0;
+  const Scenario& scenario = options.scenario;
+
+  rt::install_stop_signals();
+  for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
+    std::cerr << "ffteleop-slave: warning: " << warning << "\n";
+  }
+  dds::Participant participant(
+      {options.live.domain_id, options.live.dds_profiles, "ffteleop_participant_loopback",
+       "ffteleop-slave"});
+  dds::CommandReader commands(participant);
+  dds::StateWriter states(participant);
+  RecordingWriter recording(options.live.record_path, options.header(argc, argv));
+
+  SlaveSystem slave(scenario, make_controller(options.controller, scenario));
+  CommandValidator validator(scenario.safety);
+  SafetySupervisor supervisor(scenario.safety);
+  EventMonitor monitor(recording, "ffteleop-slave");  // DDS status → events
+  std::array<dds::Received<ForceCommand>, 64> batch;
+  ForceCommand newest;  // last accepted command; zero force until the first
+  std::uint64_t state_seq = 0;
+  bool fault = false;
+
+  const std::int64_t period_ns = step_ns(scenario);
+  const double dt_s = static_cast<double>(period_ns) * 1e-9;
+  const std::int64_t end_ns =
+      options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, std::string(controller_name(options.controller)));
+  rt::PeriodicTimer timer(period_ns);
+  while (!rt::stop_requested() && (end_ns == 0 || rt::monotonic_ns() < end_ns)) {
+    const int missed = timer.wait();
+    const std::int64_t now_ns = rt::realtime_ns();
+    if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
+
+    // Newest valid command; every received sample is recorded with its verdict.
+    bool accepted = false;
+    const std::size_t n = commands.take(batch);
+    for (std::size_t i = 0; i < n; ++i) {
+      const RejectReason reason = validator.check(batch[i].sample, now_ns);
+      recording.command_received({batch[i].sample, batch[i].source_stamp_ns,
+                                  batch[i].reception_stamp_ns, reason == RejectReason::kNone,
+                                  reason});
+      if (reason != RejectReason::kNone) monitor.rejected(now_ns, reason);
+      if (reason == RejectReason::kNone) {
+        newest = batch[i].sample;
+        accepted = true;
+      }
+    }
+    const dds::EndpointStatus link = commands.status();
+    monitor.update(now_ns, link);
+    const SupervisorOutput safety = supervisor.update(
+        {now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
+    if (safety.status_changed) monitor.status_changed(now_ns, safety);
+
+    // Apply, publish, record, step (a fault freezes the simulated robot).
+    const ForceCommand applied = SafetySupervisor::apply(newest, safety.hold_factor);
+    const SlaveOutput out = slave.output(applied);
+    SlaveState state;
+    state.seq = ++state_seq;
+    state.stamp_ns = now_ns;
+    state.command_seq = newest.seq;
+    state.command_stamp_ns = newest.stamp_ns;
+    state.position_m = out.position_m;
+    state.velocity_mps = out.velocity_mps;
+    state.acceleration_mps2 = out.acceleration_mps2;
+    state.measured_force_n = out.measured_force_n;
+    state.control_force_n = out.control_force_n;
+    state.desired_force_n = out.desired.force_n;
+    state.status = fault ? SlaveStatus::kFault : safety.status;
+    states.write(state);
+    recording.state_sent(state);
+    recording.slave_step({now_ns, out, applied, state.status, safety.hold_factor,
+                          slave.diagnostics(applied)});
+    if (fault) continue;
+    // The simulated robot keeps real time: missed ticks are integrated too.
+    for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);
+    if (!slave.is_finite()) {
+      fault = true;
+      monitor.fault(now_ns, "non-finite robot state: controller diverged");
+    }
+  }
+  recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
+  std::uint64_t counts[kRejectReasonCount];
+  for (int r = 0; r < kRejectReasonCount; ++r) {
+    counts[r] = validator.rejected(static_cast<RejectReason>(r));
+  }
+  monitor.print_summary("commands", counts);
+  recording.close();
+  return 0;
+}
+
+}  // namespace
+}  // namespace ffteleop
+
+int main(int argc, char** argv) {
+  try {
+    return ffteleop::run(argc, argv);
+  } catch (const boost::program_options::error& e) {
+    std::cerr << "ffteleop-slave: " << e.what() << "\n";
+    return 2;
+  } catch (const ffteleop::ConfigError& e) {
+    std::cerr << "ffteleop-slave: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ffteleop-slave: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,19 @@
+# DDS tests: real Fast DDS on loopback, each test process on its own domain.
+find_package(GTest REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+include(GoogleTest)
+
+get_filename_component(FFTELEOP_DDS_TEST_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+# The second process of the two-process tests.
+add_executable(dds_test_peer dds_test_peer.cpp)
+target_include_directories(dds_test_peer PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+target_link_libraries(dds_test_peer PRIVATE ffteleop_dds ffteleop_warnings)
+
+add_executable(dds_test dds_test.cpp)
+target_include_directories(dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+# fastrtps directly too: the profile tests read QoS through Fast DDS's own API.
+target_link_libraries(dds_test PRIVATE ffteleop_dds fastrtps GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(dds_test PRIVATE DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>")
+add_dependencies(dds_test dds_test_peer)
+gtest_discover_tests(dds_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 120)

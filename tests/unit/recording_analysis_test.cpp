@@ -1,0 +1,407 @@
+#include "lab/recording_analysis.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/record/recording_reader.hpp"
+#include "common/record/recording_writer.hpp"
+#include "common/scenario/scenario_io.hpp"
+#include "common/sim/simulator.hpp"
+#include "lab/metrics_json.hpp"
+#include "lab/report_command.hpp"
+#include "lab/trace_csv.hpp"
+
+namespace ffteleop {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::int64_t kT0 = 1'700'000'000'000'000'000;  // the master's command seq 1
+constexpr std::int64_t kMs = 1'000'000;
+
+Recording recording(const std::string& role, const Scenario& scenario) {
+  Recording r;
+  r.path = role + ".ffrec";
+  r.header.role = role;
+  r.header.controller = "tuning";
+  r.header.scenario_text = to_text(scenario);
+  r.header.loop_period_ns = kMs;
+  r.stop = ReadStop::kEndOfFile;
+  return r;
+}
+
+void close_like_the_writer(Recording& r) {
+  r.events.push_back({0, EventKind::kStop, 0.0, "recording closed"});
+}
+
+ForceCommand command(std::uint64_t seq) {
+  ForceCommand c;
+  c.seq = seq;
+  c.stamp_ns = kT0 + static_cast<std::int64_t>(seq - 1) * kMs;
+  c.force_n = 1e-3 * static_cast<double>(seq);
+  return c;
+}
+
+// A synthetic run with known link delays: 1000 commands, forward delay
+// 100 + (seq mod 10) ms; 1000 states, backward delay 50 + (seq mod 4) ms,
+// each echoing the command of its seq and sent 0.5 ms after it; slave steps
+// every ms from 20 ms before t = 0 to 20 ms after the 0.5 s scenario ends,
+// in SAFE_HOLD from 100 to 150 ms.
+struct SyntheticRun {
+  Scenario scenario;
+  Recording master;
+  Recording slave;
+
+  SyntheticRun() {
+    scenario.simulation.duration_s = 0.5;
+    master = recording("master", scenario);
+    slave = recording("slave", scenario);
+    for (std::uint64_t seq = 1; seq <= 1000; ++seq) {
+      const ForceCommand c = command(seq);
+      master.commands_sent.push_back({c, c.stamp_ns});
+      const std::int64_t forward = (100 + static_cast<std::int64_t>(seq % 10)) * kMs;
+      const bool accepted = seq % 100 != 0;
+      slave.commands_received.push_back(
+          {c, c.stamp_ns, c.stamp_ns + forward, accepted,
+           accepted ? RejectReason::kNone : RejectReason::kOldOrDuplicateSeq});
+
+      SlaveState s;
+      s.seq = seq;
+      s.stamp_ns = c.stamp_ns + kMs / 2;
+      s.command_seq = seq;
+      s.command_stamp_ns = c.stamp_ns;
+      const std::int64_t backward = (50 + static_cast<std::int64_t>(seq % 4)) * kMs;
+      master.states_received.push_back({s, s.stamp_ns, s.stamp_ns + backward, true});
+    }
+    for (int k = -20; k <= 520; ++k) {
+      SlaveStepEntry e;
+      e.stamp_ns = kT0 + k * kMs;
+      e.out.position_m = k;  // tells the rows apart
+      e.status = (k < 0 || (k >= 100 && k < 150)) ? SlaveStatus::kSafeHold : SlaveStatus::kActive;
+      slave.slave_steps.push_back(e);
+    }
+    slave.events.push_back({kT0 + 100 * kMs, EventKind::kDeadlineMissed, 1, ""});
+    slave.events.push_back({kT0 + 101 * kMs, EventKind::kDeadlineMissed, 2, ""});
+    slave.events.push_back({kT0 + 101 * kMs, EventKind::kStatusChanged, 1, "safe hold"});
+    slave.events.push_back({kT0 + 150 * kMs, EventKind::kStatusChanged, 0, "active"});
+    close_like_the_writer(master);
+    close_like_the_writer(slave);
+  }
+};
+
+TEST(DelayStats, NearestRankPercentilesAreMeasuredValues) {
+  const DelayStats d = delay_stats({5, 1, 4, 2, 3});
+  EXPECT_EQ(d.count, 5u);
+  EXPECT_EQ(d.mean_ms, 3.0);
+  EXPECT_EQ(d.p50_ms, 3.0);  // rank ⌈2.5⌉ = 3
+  EXPECT_EQ(d.p90_ms, 5.0);  // rank ⌈4.5⌉ = 5
+  EXPECT_EQ(d.p99_ms, 5.0);
+  EXPECT_EQ(d.max_ms, 5.0);
+  const DelayStats one = delay_stats({7});
+  EXPECT_EQ(one.p50_ms, 7.0);
+  EXPECT_EQ(one.p99_ms, 7.0);
+  const DelayStats none = delay_stats({});
+  EXPECT_EQ(none.count, 0u);
+  EXPECT_EQ(none.max_ms, 0.0);
+}
+
+TEST(RecordingAnalysis, MeasuresTheKnownDelaysExactly) {
+  const SyntheticRun run;
+  const RunAnalysis a = analyze_run({&run.master, &run.slave});
+
+  // 100..109 ms, 100 samples each: the 500th is 104, the 900th 108, the 990th 109.
+  ASSERT_TRUE(a.forward_delay);
+  EXPECT_EQ(a.forward_delay->count, 1000u);
+  EXPECT_EQ(a.forward_delay->mean_ms, 104.5);
+  EXPECT_EQ(a.forward_delay->p50_ms, 104.0);
+  EXPECT_EQ(a.forward_delay->p90_ms, 108.0);
+  EXPECT_EQ(a.forward_delay->p99_ms, 109.0);
+  EXPECT_EQ(a.forward_delay->max_ms, 109.0);
+
+  // 50..53 ms, 250 samples each.
+  ASSERT_TRUE(a.backward_delay);
+  EXPECT_EQ(a.backward_delay->count, 1000u);
+  EXPECT_EQ(a.backward_delay->mean_ms, 51.5);
+  EXPECT_EQ(a.backward_delay->p50_ms, 51.0);
+  EXPECT_EQ(a.backward_delay->p90_ms, 53.0);
+  EXPECT_EQ(a.backward_delay->max_ms, 53.0);
+
+  // The state leaves 0.5 ms after the command it echoes was sent.
+  ASSERT_TRUE(a.round_trip);
+  EXPECT_EQ(a.round_trip->count, 1000u);
+  EXPECT_EQ(a.round_trip->p50_ms, 51.5);
+  EXPECT_EQ(a.round_trip->p99_ms, 53.5);
+  EXPECT_EQ(a.round_trip->max_ms, 53.5);
+
+  ASSERT_TRUE(a.slave_side);
+  EXPECT_EQ(a.slave_side->samples_received, 1000u);
+  EXPECT_EQ(a.slave_side->rejected[static_cast<int>(RejectReason::kOldOrDuplicateSeq)], 10u);
+  EXPECT_EQ(a.slave_side->events[static_cast<int>(EventKind::kDeadlineMissed)], 2u);
+  EXPECT_EQ(a.slave_side->events[static_cast<int>(EventKind::kStatusChanged)], 2u);
+  EXPECT_TRUE(a.slave_side->closed);
+  // Steps 100..149 ms are in SAFE_HOLD, each until the next step; the 20 ms
+  // before t = 0 are outside the trajectory.
+  EXPECT_NEAR(a.slave_side->safe_hold_s, 0.050, 1e-12);
+  EXPECT_EQ(a.slave_side->fault_s, 0.0);
+  EXPECT_TRUE(a.warnings.empty()) << a.warnings.front();
+
+  const std::string json = delays_to_json({a});
+  EXPECT_NE(json.find("\"forward_delay_ms\": {\"count\": 1000, \"mean\": 104.5, \"p50\": 104, "
+                      "\"p90\": 108, \"p99\": 109, \"max\": 109}"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"old_or_duplicate_seq\": 10"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"deadline_missed\": 2"), std::string::npos) << json;
+}
+
+TEST(RecordingAnalysis, RoundTripSkipsStatesThatEchoNoCommand) {
+  Recording master = recording("master", Scenario{});
+  SlaveState s;  // command_seq 0: nothing applied yet
+  master.states_received.push_back({s, 0, 5 * kMs, true});
+  EXPECT_TRUE(round_trip_ms(master).empty());
+  EXPECT_EQ(backward_delays_ms(master), std::vector<double>{5.0});
+}
+
+TEST(RecordingAnalysis, TimeZeroIsTheMastersFirstCommand) {
+  const SyntheticRun run;
+  const auto origin = time_origin(&run.master, &run.slave, kMs);
+  ASSERT_TRUE(origin);
+  EXPECT_EQ(origin->stamp_ns, kT0);
+  EXPECT_EQ(origin->source, "master's command seq 1");
+
+  const std::vector<TraceRow> rows = slave_trace(run.slave, &run.master, *origin, 0.5);
+  ASSERT_EQ(rows.size(), 501u);  // t = 0, 1 ms, ..., 0.5 s
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(rows[k].slave.position_m, static_cast<double>(k));
+    EXPECT_EQ(rows[k].t_s, static_cast<double>(static_cast<std::int64_t>(k) * kMs) * 1e-9);
+    // What the master sent at that instant: command seq k + 1, sent at k ms.
+    EXPECT_EQ(rows[k].operator_output.force_n, command(k + 1).force_n);
+  }
+}
+
+TEST(RecordingAnalysis, WithoutAMasterTimeZeroComesFromTheSlavesFirstCommand) {
+  SyntheticRun run;
+  auto origin = time_origin(nullptr, &run.slave, kMs);
+  ASSERT_TRUE(origin);
+  EXPECT_EQ(origin->stamp_ns, kT0);
+  const std::vector<TraceRow> rows = slave_trace(run.slave, nullptr, *origin, 0.5);
+  ASSERT_EQ(rows.size(), 501u);
+  EXPECT_EQ(rows.front().slave.position_m, 0.0);
+  EXPECT_TRUE(std::isnan(rows.front().operator_output.force_n));
+
+  // Commands 1-3 lost on the way: seq 4's stamp, three periods back.
+  run.slave.commands_received.erase(run.slave.commands_received.begin(),
+                                    run.slave.commands_received.begin() + 3);
+  origin = time_origin(nullptr, &run.slave, kMs);
+  ASSERT_TRUE(origin);
+  EXPECT_EQ(origin->stamp_ns, kT0);
+  EXPECT_EQ(origin->source, "slave's received command seq 4 minus 3 periods");
+
+  run.slave.commands_received.clear();
+  EXPECT_FALSE(time_origin(nullptr, &run.slave, kMs));
+}
+
+TEST(RecordingAnalysis, PairsEachSlaveWithTheMasterThatSentItsCommands) {
+  SyntheticRun a;
+  SyntheticRun b;
+  // Run b is a later run: other stamps, same sequence numbers.
+  for (auto& e : b.master.commands_sent) e.command.stamp_ns += 90'000 * kMs;
+  for (auto& e : b.slave.commands_received) e.command.stamp_ns += 90'000 * kMs;
+  b.slave.header.controller = "direct";
+  std::vector<Recording> all = {a.slave, b.master, b.slave, a.master};
+  all[0].path = "a-slave";
+  all[1].path = "b-master";
+  all[2].path = "b-slave";
+  all[3].path = "a-master";
+  const std::vector<RunRecordings> runs = pair_runs(all);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].slave->path, "a-slave");
+  EXPECT_EQ(runs[0].master->path, "a-master");
+  EXPECT_EQ(runs[1].slave->path, "b-slave");
+  EXPECT_EQ(runs[1].master->path, "b-master");
+
+  all[1].header.role = "operator";
+  EXPECT_THROW(pair_runs(all), std::runtime_error);
+}
+
+TEST(RecordingAnalysis, ReportsTruncatedAndUnclosedRecordings) {
+  SyntheticRun run;
+  run.slave.events.pop_back();  // no STOP: killed
+  run.master.stop = ReadStop::kTruncated;
+  run.master.stop_offset = 1234;
+  run.master.stop_detail = "record at byte 1234: declares 230 bytes but the file ends after 7";
+  const RunAnalysis a = analyze_run({&run.master, &run.slave});
+  ASSERT_EQ(a.warnings.size(), 2u);
+  EXPECT_NE(a.warnings[0].find("STOP"), std::string::npos) << a.warnings[0];
+  EXPECT_NE(a.warnings[1].find("truncated"), std::string::npos) << a.warnings[1];
+  EXPECT_NE(a.warnings[1].find("1234"), std::string::npos) << a.warnings[1];
+  EXPECT_FALSE(a.slave_side->closed);
+}
+
+// ------------------------------------------------- through files and the CLI
+
+class Report : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / (std::string(info->test_suite_name()) + "." +
+                                             info->name() + "." + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static std::string read_text(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+
+  int report(std::vector<std::string> args) {
+    args.insert(args.begin(), "report");
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    return run_report_command(static_cast<int>(argv.size()), argv.data());
+  }
+
+  fs::path dir_;
+};
+
+class CollectRows final : public TraceObserver {
+ public:
+  void on_row(const TraceRow& row) override { rows.push_back(row); }
+  std::vector<TraceRow> rows;
+};
+
+// The offline simulator's run of the paper scenario replayed as a live run's
+// recordings (stamps shifted to kT0): the report must give the simulator's
+// metrics and its trace CSV byte for byte.
+TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
+  const Scenario scenario = preset_scenario("paper");
+  const ControllerKind kind = ControllerKind::kDirect;
+  CollectRows collected;
+  const SimulationResult sim = Simulator(scenario, kind).run(&collected);
+  {
+    TraceCsvWriter csv((dir_ / "sim.csv").string());
+    for (const TraceRow& row : collected.rows) csv.on_row(row);
+    csv.close();
+  }
+
+  RecordingWriterOptions sync;
+  sync.synchronous = true;
+  RecordingHeader h = this_process_header();
+  h.controller = std::string(controller_name(kind));
+  h.scenario_text = to_text(scenario);
+  h.loop_period_ns = kMs;
+  h.role = "master";
+  const std::string master_path = (dir_ / "master.ffrec").string();
+  const std::string slave_path = (dir_ / "slave.ffrec").string();
+  {
+    RecordingWriter master(master_path, h, sync);
+    h.role = "slave";
+    RecordingWriter slave(slave_path, h, sync);
+    std::uint64_t last_applied = 0;
+    for (std::size_t k = 0; k < collected.rows.size(); ++k) {
+      const TraceRow& row = collected.rows[k];
+      const std::int64_t now = kT0 + static_cast<std::int64_t>(k) * kMs;
+      ForceCommand sent{k + 1,
+                        now,
+                        row.operator_output.force_n,
+                        row.operator_output.force_dot_nps,
+                        row.operator_output.force_ddot_nps2,
+                        row.operator_output.phase};
+      ASSERT_TRUE(master.command_sent(sent, now));
+      ForceCommand applied = row.applied_command;
+      applied.stamp_ns += kT0;
+      if (applied.seq != last_applied && applied.seq != 0) {
+        ASSERT_TRUE(slave.command_received({applied, applied.stamp_ns, now, true}));
+        last_applied = applied.seq;
+      }
+      ASSERT_TRUE(slave.slave_step(
+          {now, row.slave, applied, SlaveStatus::kActive, 1.0, row.controller}));
+    }
+    master.close();
+    slave.close();
+  }
+
+  const fs::path out = dir_ / "report";
+  testing::internal::CaptureStdout();
+  const int status = report({slave_path, master_path, "--out", out.string(), "--json"});
+  const std::string stdout_text = testing::internal::GetCapturedStdout();
+  ASSERT_EQ(status, 0);
+
+  const std::string expected_json = metrics_to_json(kind, scenario.name, sim.metrics) + "\n";
+  EXPECT_EQ(stdout_text, expected_json);
+  EXPECT_EQ(read_text(out / "metrics.jsonl"), expected_json);
+  EXPECT_EQ(read_text(out / "trace-direct.csv"), read_text(dir_ / "sim.csv"));
+
+  // The analysis on its own, against MetricsAccumulator fed directly.
+  const Recording slave = read_recording(slave_path);
+  const Recording master = read_recording(master_path);
+  const RunAnalysis a = analyze_run({&master, &slave});
+  MetricsAccumulator direct(MetricsConfig::from_scenario(scenario));
+  for (const TraceRow& row : collected.rows) {
+    direct.add({row.t_s, row.slave.position_m, row.slave.velocity_mps, row.slave.measured_force_n,
+                row.slave.control_force_n, row.slave.control_force_dot_nps});
+  }
+  EXPECT_EQ(metrics_to_json(kind, scenario.name, *a.metrics),
+            metrics_to_json(kind, scenario.name, direct.result()));
+  EXPECT_EQ(a.trace.size(), collected.rows.size());
+
+  // 0.1 s each way, as the scenario's constant delays: the slave receives
+  // each command 100 ms after it was sent.
+  ASSERT_TRUE(a.forward_delay);
+  EXPECT_EQ(a.forward_delay->p50_ms, 100.0);
+  EXPECT_EQ(a.forward_delay->max_ms, 100.0);
+  const std::string delays = read_text(out / "delays.json");
+  EXPECT_NE(delays.find("\"master_recording\": \"" + master_path + "\""), std::string::npos);
+}
+
+TEST_F(Report, ATruncatedRecordingIsReadUpToItsLastRecordWithAWarning) {
+  const SyntheticRun run;
+  RecordingWriterOptions sync;
+  sync.synchronous = true;
+  const std::string path = (dir_ / "slave.ffrec").string();
+  {
+    RecordingHeader h = run.slave.header;
+    RecordingWriter w(path, h, sync);
+    for (const auto& e : run.slave.commands_received) w.command_received(e);
+    for (const auto& e : run.slave.slave_steps) w.slave_step(e);
+    w.close();
+  }
+  fs::resize_file(path, fs::file_size(path) - 3);  // into the STOP record
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int status = report({path});
+  const std::string stdout_text = testing::internal::GetCapturedStdout();
+  const std::string stderr_text = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(status, 0);
+  EXPECT_NE(stderr_text.find("warning: " + path + ": truncated"), std::string::npos)
+      << stderr_text;
+  EXPECT_NE(stdout_text.find("tuning: 501 steps"), std::string::npos) << stdout_text;
+  EXPECT_TRUE(fs::exists(dir_ / "trace-tuning.csv"));  // next to the recording
+  EXPECT_TRUE(fs::exists(dir_ / "metrics.jsonl"));
+  EXPECT_TRUE(fs::exists(dir_ / "delays.json"));
+}
+
+TEST_F(Report, BadInputIsAnError) {
+  EXPECT_THROW(report({(dir_ / "missing.ffrec").string()}), std::runtime_error);
+  std::ofstream(dir_ / "text.ffrec") << "not a recording\n";
+  try {
+    report({(dir_ / "text.ffrec").string()});
+    FAIL() << "accepted a text file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not an ffteleop recording"), std::string::npos);
+  }
+  EXPECT_ANY_THROW(report({}));
+}
+
+}  // namespace
+}  // namespace ffteleop
