@@ -68,8 +68,8 @@ std::string delay_json(const std::optional<DelayStats>& d) {
 
 std::string side_json(const std::optional<SideSummary>& s, bool slave) {
   if (!s) return "null";
-  std::string out = "{\"records\": " + std::to_string(s->records) + ", \"stop\": " +
-                    json_string(std::string(read_stop_name(s->stop))) +
+  std::string out = "{\"records\": " + std::to_string(s->records) +
+                    ", \"stop\": " + json_string(std::string(read_stop_name(s->stop))) +
                     ", \"closed\": " + (s->closed ? "true" : "false") +
                     ", \"dropped\": " + std::to_string(s->dropped) + ", \"" +
                     (slave ? "commands_received" : "states_received") +
@@ -386,8 +386,8 @@ std::string delays_to_json(const std::vector<RunAnalysis>& runs) {
     out += (i > 0 ? ",\n" : "\n");
     out += "{\"controller\": " + json_string(a.controller) +
            ", \"slave_recording\": " + path(a.recordings.slave) +
-           ", \"master_recording\": " + path(a.recordings.master) + ", \"time_origin_ns\": " +
-           (a.origin ? std::to_string(a.origin->stamp_ns) : "null") +
+           ", \"master_recording\": " + path(a.recordings.master) +
+           ", \"time_origin_ns\": " + (a.origin ? std::to_string(a.origin->stamp_ns) : "null") +
            ", \"time_origin\": " + (a.origin ? json_string(a.origin->source) : "null") +
            ", \"forward_delay_ms\": " + delay_json(a.forward_delay) +
            ", \"backward_delay_ms\": " + delay_json(a.backward_delay) +

@@ -65,7 +65,7 @@ struct DelayStats {
 DelayStats delay_stats(std::vector<double> samples_ms);
 
 // Every received sample, accepted or not (the link carried it either way).
-std::vector<double> forward_delays_ms(const Recording& slave);   // reception − source stamp
+std::vector<double> forward_delays_ms(const Recording& slave);    // reception − source stamp
 std::vector<double> backward_delays_ms(const Recording& master);  // reception − source stamp
 // State reception − the command_stamp_ns it echoes (states echoing a command).
 std::vector<double> round_trip_ms(const Recording& master);
@@ -77,7 +77,7 @@ struct SideSummary {
   std::string stop_detail;
   bool closed = false;        // ends with the writer's STOP
   std::uint64_t dropped = 0;  // entries the writer dropped (STOP's count, else WRITER_DROPPED's)
-  std::uint64_t samples_received = 0;  // commands (slave) or states (master)
+  std::uint64_t samples_received = 0;                        // commands (slave) or states (master)
   std::array<std::uint64_t, kRejectReasonCount> rejected{};  // by RejectReason
   std::array<std::uint64_t, kEventKindCount + 1> events{};   // by EventKind number; [0]: unknown
   // Slave only, over the trajectory window: time spent in SAFE_HOLD and FAULT

@@ -34,3 +34,11 @@ if(CLANG_FORMAT)
   set_tests_properties(clang_format PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
 ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core)
+
+# Live: real ffteleop-master / ffteleop-slave processes over Fast DDS on loopback.
+add_executable(live_test integration/live_test.cpp)
+target_link_libraries(live_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(live_test PRIVATE
+  FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>")
+add_dependencies(live_test ffteleop-slave ffteleop-master)
+gtest_discover_tests(live_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)

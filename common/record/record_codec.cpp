@@ -290,9 +290,8 @@ std::optional<RecordBody> body_from_proto(const record::Record& r) {
       return SentStateEntry{from_proto(r.state_sent().state())};
     case record::Record::kStateReceived: {
       const record::StateReceived& m = r.state_received();
-      return ReceivedStateEntry{from_proto(m.state()), m.source_stamp_ns(),
-                                m.reception_stamp_ns(), m.accepted(),
-                                static_cast<RejectReason>(m.reject_reason())};
+      return ReceivedStateEntry{from_proto(m.state()), m.source_stamp_ns(), m.reception_stamp_ns(),
+                                m.accepted(), static_cast<RejectReason>(m.reject_reason())};
     }
     case record::Record::kSlaveStep: {
       const record::SlaveStep& m = r.slave_step();
@@ -310,8 +309,8 @@ std::optional<RecordBody> body_from_proto(const record::Record& r) {
       e.applied = from_proto(m.applied());
       e.status = static_cast<SlaveStatus>(m.status());
       e.hold_factor = m.hold_factor();
-      e.diagnostics = {m.diagnostics().s(),       m.diagnostics().z(),
-                       m.diagnostics().alpha_n(), m.diagnostics().p_hat(),
+      e.diagnostics = {m.diagnostics().s(),          m.diagnostics().z(),
+                       m.diagnostics().alpha_n(),    m.diagnostics().p_hat(),
                        m.diagnostics().w_eps_norm(), m.diagnostics().w_alpha_norm()};
       return e;
     }

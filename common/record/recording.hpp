@@ -45,8 +45,8 @@ inline constexpr int kEventKindCount = 13;  // kStart..kInfo
 std::string_view event_kind_name(EventKind kind);
 
 struct RecordingHeader {
-  std::string role;        // "master" | "slave"
-  std::string controller;  // controller_name(): "direct", "backstepping", "tuning"
+  std::string role;           // "master" | "slave"
+  std::string controller;     // controller_name(): "direct", "backstepping", "tuning"
   std::string scenario_text;  // the effective scenario, as to_text() prints it
   std::string ffteleop_version;
   std::string host;

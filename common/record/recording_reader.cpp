@@ -100,8 +100,8 @@ bool RecordingReader::ensure(std::size_t n) {
     const ssize_t got = ::read(fd_, buffer_.data() + end_, buffer_.size() - end_);
     if (got < 0) {
       if (errno == EINTR) continue;
-      stop(ReadStop::kIoError, "read " + at_byte(offset_ + (end_ - begin_)) + ": " +
-                                   std::strerror(errno));
+      stop(ReadStop::kIoError,
+           "read " + at_byte(offset_ + (end_ - begin_)) + ": " + std::strerror(errno));
       return false;
     }
     if (got == 0) at_eof_ = true;
@@ -124,8 +124,7 @@ bool RecordingReader::read_record(record::Record& out) {
       if (prefix == 0) {
         stop(ReadStop::kEndOfFile, "end of file " + where);
       } else {
-        stop(ReadStop::kTruncated,
-             "record " + where + ": the file ends inside its length prefix");
+        stop(ReadStop::kTruncated, "record " + where + ": the file ends inside its length prefix");
       }
       return false;
     }
@@ -153,8 +152,8 @@ bool RecordingReader::read_record(record::Record& out) {
   }
   const std::uint8_t* payload = buffer_.data() + begin_ + prefix;
   if (auto problem = record_codec::checksum_problem(payload, size)) {
-    stop(ReadStop::kCorrupt, "record " + where + " (" + std::to_string(size) + " bytes): " +
-                                 *problem);
+    stop(ReadStop::kCorrupt,
+         "record " + where + " (" + std::to_string(size) + " bytes): " + *problem);
     return false;
   }
   if (!out.ParseFromArray(payload, static_cast<int>(size))) {

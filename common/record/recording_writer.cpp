@@ -49,8 +49,7 @@ static_assert(std::is_trivially_copyable_v<Entry>);
 class EntryRing {
  public:
   explicit EntryRing(std::size_t capacity)
-      : mask_(std::bit_ceil(std::max<std::size_t>(capacity, 2)) - 1),
-        cells_(new Cell[mask_ + 1]) {
+      : mask_(std::bit_ceil(std::max<std::size_t>(capacity, 2)) - 1), cells_(new Cell[mask_ + 1]) {
     // Storing every cell's sequence also touches every page of the ring now,
     // so pushes never page-fault on fresh memory.
     for (std::size_t i = 0; i <= mask_; ++i) cells_[i].sequence.store(i, std::memory_order_relaxed);
@@ -258,8 +257,8 @@ class RecordingWriter::Impl {
 
   void encode(const Entry& entry, std::string& out) {
     if (const auto* e = std::get_if<PendingEvent>(&entry)) {
-      encode_event(e->stamp_ns, e->kind, e->value, std::string_view(e->detail.data(), e->detail_size),
-                   out);
+      encode_event(e->stamp_ns, e->kind, e->value,
+                   std::string_view(e->detail.data(), e->detail_size), out);
       return;
     }
     std::visit(
@@ -301,7 +300,8 @@ class RecordingWriter::Impl {
     if (!failed_.exchange(true)) error_ = reason;
   }
   void throw_if_failed() {
-    if (failed_.load()) throw std::runtime_error(path_ + ": writing the recording failed: " + error_);
+    if (failed_.load())
+      throw std::runtime_error(path_ + ": writing the recording failed: " + error_);
   }
 
   const std::string path_;
@@ -363,7 +363,7 @@ bool RecordingWriter::event(std::int64_t stamp_ns, EventKind kind, double value,
     e.kind = kind;
     e.value = value;
     e.detail_size = static_cast<std::uint8_t>(size);
-    std::memcpy(e.detail.data(), detail.data(), size);
+    if (size > 0) std::memcpy(e.detail.data(), detail.data(), size);  // data() may be null
   });
 }
 

@@ -13,6 +13,21 @@
   inheritance, so it is repeated. Keep them identical unless measured.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!--
+    Intra-process delivery OFF: two participants of one process exchange
+    samples over the loopback UDP transport, like separate processes. Fast DDS
+    2.9.1 deadlocks otherwise: each participant's liveliness (WLP) assertion
+    is delivered synchronously to the other's WLP reader while holding its own
+    discovery mutex (lock-order inversion, Fast DDS PR #3115 / issue 16166),
+    measured here as about 1 in 30 in-process runs with a 12.5 ms assertion
+    period. It also makes in-process tests exercise the real transport.
+    Library-wide: it applies once this file is loaded, to every participant
+    created afterwards.
+  -->
+  <library_settings>
+    <intraprocess_delivery>OFF</intraprocess_delivery>
+  </library_settings>
+
   <profiles>
     <transport_descriptors>
       <!--

@@ -324,8 +324,8 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
         ASSERT_TRUE(slave.command_received({applied, applied.stamp_ns, now, true}));
         last_applied = applied.seq;
       }
-      ASSERT_TRUE(slave.slave_step(
-          {now, row.slave, applied, SlaveStatus::kActive, 1.0, row.controller}));
+      ASSERT_TRUE(
+          slave.slave_step({now, row.slave, applied, SlaveStatus::kActive, 1.0, row.controller}));
     }
     master.close();
     slave.close();
@@ -383,8 +383,7 @@ TEST_F(Report, ATruncatedRecordingIsReadUpToItsLastRecordWithAWarning) {
   const std::string stdout_text = testing::internal::GetCapturedStdout();
   const std::string stderr_text = testing::internal::GetCapturedStderr();
   EXPECT_EQ(status, 0);
-  EXPECT_NE(stderr_text.find("warning: " + path + ": truncated"), std::string::npos)
-      << stderr_text;
+  EXPECT_NE(stderr_text.find("warning: " + path + ": truncated"), std::string::npos) << stderr_text;
   EXPECT_NE(stdout_text.find("tuning: 501 steps"), std::string::npos) << stdout_text;
   EXPECT_TRUE(fs::exists(dir_ / "trace-tuning.csv"));  // next to the recording
   EXPECT_TRUE(fs::exists(dir_ / "metrics.jsonl"));

@@ -29,7 +29,8 @@ using Clock = std::chrono::steady_clock;
 // place is caught.
 
 ForceCommand command(int i) {
-  return {static_cast<std::uint64_t>(i + 1), 1'700'000'000'000'000'000 + i * 1'000'000,
+  return {static_cast<std::uint64_t>(i + 1),
+          1'700'000'000'000'000'000 + i * 1'000'000,
           0.001 * i + 0.1,
           -0.002 * i + 0.2,
           0.003 * i + 0.3,
@@ -212,8 +213,7 @@ void expect_equal(const EventEntry& a, const EventEntry& b) {
 
 void expect_equal(const RecordBody& a, const RecordBody& b) {
   ASSERT_EQ(a.index(), b.index());
-  std::visit(
-      [&b](const auto& x) { expect_equal(x, std::get<std::decay_t<decltype(x)>>(b)); }, a);
+  std::visit([&b](const auto& x) { expect_equal(x, std::get<std::decay_t<decltype(x)>>(b)); }, a);
 }
 
 void expect_equal(const RecordingHeader& a, const RecordingHeader& b) {
@@ -275,7 +275,7 @@ class Recordings : public ::testing::Test {
   // Reads what it can; checks it is `expected` records, the first ones of
   // body() and maybe the writer's STOP.
   static std::unique_ptr<RecordingReader> read_expecting(const std::string& file,
-                                                        std::size_t expected) {
+                                                         std::size_t expected) {
     auto reader = std::make_unique<RecordingReader>(file);
     std::size_t n = 0;
     while (auto b = reader->next()) {
@@ -443,8 +443,7 @@ TEST_F(Recordings, GarbageAfterTheLastRecordIsReportedAsCorrupt) {
     const auto r = read_expecting(file, 31);  // 30 and STOP
     EXPECT_EQ(r->stop_reason(), ReadStop::kCorrupt) << r->stop_detail();
     EXPECT_EQ(r->stop_offset(), offsets.back());
-    EXPECT_NE(r->stop_detail().find("at byte " + std::to_string(offsets.back())),
-              std::string::npos)
+    EXPECT_NE(r->stop_detail().find("at byte " + std::to_string(offsets.back())), std::string::npos)
         << r->stop_detail();
   }
 }

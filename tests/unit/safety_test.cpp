@@ -147,6 +147,18 @@ TEST(CommandValidator, RejectsAndCountsEachKindOfBadSample) {
   EXPECT_EQ(v.rejected(RejectReason::kStaleStamp), 1u);
 }
 
+TEST(CommandValidator, AcceptsARestartedStreamOnlyAfterRestartSequence) {
+  CommandValidator v{SafetyParams{}};
+  ForceCommand c;
+  c.seq = 500;
+  EXPECT_EQ(v.check(c, 0), RejectReason::kNone);
+  c.seq = 1;
+  EXPECT_EQ(v.check(c, 0), RejectReason::kOldOrDuplicateSeq);
+  v.restart_sequence();
+  EXPECT_EQ(v.check(c, 0), RejectReason::kNone);
+  EXPECT_EQ(v.check(c, 0), RejectReason::kOldOrDuplicateSeq);
+}
+
 TEST(StateValidator, RejectsNonFiniteAndOldStates) {
   StateValidator v;
   SlaveState s;
