@@ -119,7 +119,9 @@ std::optional<TimeOrigin> time_origin(const Recording* master, const Recording* 
   std::string whose;
   if (master != nullptr) {
     for (const SentCommandEntry& e : master->commands_sent) {
-      if (first == nullptr || e.command.seq < first->seq) first = &e.command;
+      if (e.command.seq > 0 && (first == nullptr || e.command.seq < first->seq)) {
+        first = &e.command;
+      }
     }
     whose = "master's";
   }
@@ -164,7 +166,7 @@ std::vector<TraceRow> slave_trace(const Recording& slave, const Recording* maste
                                   const TimeOrigin& origin, double duration_s) {
   const std::int64_t end_ns = seconds_to_ns(duration_s);
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  OperatorOutput unknown{kNaN, kNaN, kNaN, OperatorPhase::kMove};
+  const OperatorOutput unknown{kNaN, kNaN, kNaN, OperatorPhase::kMove};
   std::size_t next_sent = 0;  // master->commands_sent are in stamp order
   const OperatorOutput* sent = &unknown;
   OperatorOutput last_sent;

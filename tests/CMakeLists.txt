@@ -42,3 +42,8 @@ target_compile_definitions(live_test PRIVATE
   FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>")
 add_dependencies(live_test ffteleop-slave ffteleop-master)
 gtest_discover_tests(live_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
+
+# Fast DDS on loopback: endpoints, QoS profiles, two processes.
+add_subdirectory(dds)
+ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)
+ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.cpp LIBS ffteleop_lab ffteleop_record)

@@ -256,15 +256,13 @@ class RecordingWriter::Impl {
   }
 
   void encode(const Entry& entry, std::string& out) {
-    if (const auto* e = std::get_if<PendingEvent>(&entry)) {
-      encode_event(e->stamp_ns, e->kind, e->value,
-                   std::string_view(e->detail.data(), e->detail_size), out);
-      return;
-    }
     std::visit(
         [&](const auto& e) {
           using T = std::decay_t<decltype(e)>;
-          if constexpr (!std::is_same_v<T, PendingEvent>) {
+          if constexpr (std::is_same_v<T, PendingEvent>) {
+            encode_event(e.stamp_ns, e.kind, e.value,
+                         std::string_view(e.detail.data(), e.detail_size), out);
+          } else {
             record_codec::to_proto(RecordBody(e), scratch_);
             record_codec::append_record(scratch_, out);
           }
@@ -300,8 +298,9 @@ class RecordingWriter::Impl {
     if (!failed_.exchange(true)) error_ = reason;
   }
   void throw_if_failed() {
-    if (failed_.load())
+    if (failed_.load()) {
       throw std::runtime_error(path_ + ": writing the recording failed: " + error_);
+    }
   }
 
   const std::string path_;

@@ -16,4 +16,12 @@ target_include_directories(dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
 target_link_libraries(dds_test PRIVATE ffteleop_dds fastrtps GTest::gtest_main ffteleop_warnings)
 target_compile_definitions(dds_test PRIVATE DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>")
 add_dependencies(dds_test dds_test_peer)
-gtest_discover_tests(dds_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 120)
+# Under ASan, Fast DDS 2.9.1 itself trips new-delete-type-mismatch when a
+# participant is deleted (allocated by its StatisticsReaderImpl, freed in
+# ~RTPSReader): a bug inside libfastrtps, not ours, so that one check is off.
+set(FFTELEOP_DDS_TEST_ENV "")
+if(FFTELEOP_SANITIZE)
+  set(FFTELEOP_DDS_TEST_ENV "ASAN_OPTIONS=new_delete_type_mismatch=0")
+endif()
+gtest_discover_tests(dds_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS dds TIMEOUT 120 ENVIRONMENT "${FFTELEOP_DDS_TEST_ENV}")

@@ -586,19 +586,26 @@ TEST(TwoProcessTest, StreamsThenDeadlineThenLivelinessAfterKill) {
           state_misses_at_stop = states.status().deadline_missed_total;
           return false;
         }
+        // The last samples too: a starved receive thread may still hold them
+        // when the deadline fires (from the sample before them).
         return commands.status().deadline_missed_total > command_misses_at_stop &&
-               states.status().deadline_missed_total > state_misses_at_stop;
+               states.status().deadline_missed_total > state_misses_at_stop &&
+               last_command == static_cast<std::uint64_t>(kStreamMs) &&
+               last_state == static_cast<std::uint64_t>(kStreamMs);
       },
       std::chrono::milliseconds(kMatchTimeout) + 10s);
   ASSERT_TRUE(streamed) << "the peer never finished its stream";
-  ASSERT_TRUE(silent) << "no deadline miss after the peer stopped writing";
+  ASSERT_TRUE(silent) << "no deadline miss after the peer stopped writing, or its last samples "
+                         "never arrived (last command "
+                      << last_command << ", last state " << last_state << ")";
   std::printf("received %d of %d commands, %d of %d states (best effort, 1 ms polling)\n",
               command_count, kStreamMs, state_count, kStreamMs);
   // KEEP_LAST 1 with 1 ms polling drops samples whenever polling falls behind
-  // (many on a busy machine): that is the polling, not DDS. The last sample
-  // stays in the reader's history until taken, so it must arrive.
-  EXPECT_GT(command_count, kStreamMs / 10);
-  EXPECT_GT(state_count, kStreamMs / 10);
+  // (most of them on an overloaded machine): that is the polling, not DDS, so
+  // no rate is asserted (dds_pingpong measures losses). The last sample stays
+  // in the reader's history until taken, so it must arrive.
+  EXPECT_GT(command_count, 0);
+  EXPECT_GT(state_count, 0);
   EXPECT_EQ(last_command, static_cast<std::uint64_t>(kStreamMs));
   EXPECT_EQ(last_state, static_cast<std::uint64_t>(kStreamMs));
 

@@ -37,12 +37,14 @@ class LiveTest : public ::testing::Test {
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::vector<std::string> slave_args(const std::string& controller, const std::string& rec) {
-    return {FFTELEOP_SLAVE, "--controller", controller, "--domain", std::to_string(domain_.id()),
-            "--record", path(rec)};
+    // --rt: SCHED_FIFO keeps a busy CI machine (parallel builds, other tests)
+    // from starving the 1 kHz loops into false safe holds; it warns if refused.
+    return {FFTELEOP_SLAVE, "--rt",    "--controller", controller,
+            "--domain",     std::to_string(domain_.id()), "--record",     path(rec)};
   }
   std::vector<std::string> master_args(const std::string& rec, double duration_s) {
-    return {FFTELEOP_MASTER, "--domain", std::to_string(domain_.id()), "--record", path(rec),
-            "--duration", std::to_string(duration_s)};
+    return {FFTELEOP_MASTER, "--rt",     "--domain",   std::to_string(domain_.id()),
+            "--record",      path(rec), "--duration", std::to_string(duration_s)};
   }
   // Status of the newest slave step recorded so far (the recording is read while written).
   std::optional<SlaveStatus> latest_status(const std::string& rec) const {
@@ -212,7 +214,9 @@ TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
          0.05);
     near("impact_force_n", live.impact_force_n, offline.impact_force_n, 0.05);
     near("peak_contact_force_n", live.peak_contact_force_n, offline.peak_contact_force_n, 0.05);
-    near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.10);
+    // Total variation also sums the live command's timing noise: a period that
+    // receives no command and the next that receives two make Fc step twice.
+    near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.25);
     near("max_abs_fc_dot_nps", live.max_abs_fc_dot_nps, offline.max_abs_fc_dot_nps, 0.10);
     ASSERT_TRUE(a.round_trip.has_value());
     EXPECT_GT(a.round_trip->count, 50000u);

@@ -163,6 +163,25 @@ TEST(RecordingAnalysis, MeasuresTheKnownDelaysExactly) {
   EXPECT_NE(json.find("\"deadline_missed\": 2"), std::string::npos) << json;
 }
 
+TEST(RecordingAnalysis, TheScenarioComesFromTheHeader) {
+  Recording r = recording("slave", Scenario{});
+  r.header.scenario_text = "simulation { duration_s: 0.5 }\nsection_of_a_newer_ffteleop { x: 1 }\n";
+  const Scenario s = recording_scenario(r);
+  EXPECT_EQ(s.simulation.duration_s, 0.5);
+  EXPECT_EQ(s.name, "paper");  // the rest from the preset
+
+  r.header.scenario_text = "simulation { duration_s: -1 }";
+  EXPECT_THROW(recording_scenario(r), ConfigError);
+  r.header.scenario_text = "simulation { duration_s: }";
+  try {
+    recording_scenario(r);
+    FAIL() << "parsed a broken scenario";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("slave.ffrec: header scenario:1:"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RecordingAnalysis, RoundTripSkipsStatesThatEchoNoCommand) {
   Recording master = recording("master", Scenario{});
   SlaveState s;  // command_seq 0: nothing applied yet

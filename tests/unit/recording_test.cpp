@@ -526,6 +526,36 @@ TEST_F(Recordings, AFullRingCountsDropsInsteadOfBlocking) {
   EXPECT_EQ(rec.events.back().value, 1000.0 - accepted);
 }
 
+// The control loop and DDS listener threads may record at the same time.
+TEST_F(Recordings, SeveralThreadsMayPushAtOnce) {
+  constexpr int kThreads = 4;
+  constexpr int kEach = 3000;
+  RecordingWriterOptions options;
+  options.drain_period = milliseconds(1);  // drain while they push
+  {
+    RecordingWriter w(path(), header(), options);
+    std::vector<std::thread> producers;
+    for (int t = 0; t < kThreads; ++t) {
+      producers.emplace_back([&w, t] {
+        for (int k = 0; k < kEach; ++k) {
+          while (!w.event(t, EventKind::kInfo, k)) std::this_thread::yield();
+        }
+      });
+    }
+    for (std::thread& p : producers) p.join();
+    w.close();
+  }
+  const Recording rec = read_recording(path());
+  std::vector<int> next(kThreads, 0);
+  for (const EventEntry& e : rec.events) {
+    if (e.kind != EventKind::kInfo) continue;
+    const auto t = static_cast<std::size_t>(e.stamp_ns);
+    ASSERT_LT(t, next.size());
+    EXPECT_EQ(e.value, next[t]++) << "thread " << t << "'s events out of order";
+  }
+  for (int t = 0; t < kThreads; ++t) EXPECT_EQ(next[t], kEach) << "thread " << t;
+}
+
 TEST_F(Recordings, EventDetailIsCutAtACharacterAndKeptValidUtf8) {
   std::string euros;
   for (int k = 0; k < 100; ++k) euros += "\xe2\x82\xac";  // €, 3 bytes
