@@ -1,5 +1,11 @@
 #include "common/dds/participant.hpp"
 
+#include <arpa/inet.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -26,6 +32,49 @@ namespace {
 constexpr int kMaxDomainId = 232;
 
 std::string where(const std::string& profiles_file) { return "DDS profiles " + profiles_file; }
+
+bool udp_port_free_on_loopback(std::uint32_t port) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool free = bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+  close(fd);
+  return free;
+}
+
+// Fast DDS 2.9.1 numbers the participants of a process 0, 1, 2, ... and never
+// reuses a number after deletion, while peers announce themselves only to the
+// well-known ports of participants 0 .. maxInitialPeersRange-1 (we have no
+// multicast). A process creating more participants than that over its life (a
+// test binary) would make the later ones undiscoverable. So pick the lowest
+// id whose two unicast ports (discovery and user data) are free now, as newer
+// Fast DDS versions do. A race with another process starting at the same
+// moment is harmless: Fast DDS then moves to the next free port itself.
+// -1 (Fast DDS's choice) when none in range is free.
+std::int32_t lowest_free_participant_id(const fdds::DomainParticipantQos& qos, int domain_id) {
+  std::uint32_t range = 4;  // Fast DDS's default maxInitialPeersRange
+  for (const auto& transport : qos.transport().user_transports) {
+    if (const auto* udp = dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+            transport.get())) {
+      range = udp->maxInitialPeersRange;
+      break;
+    }
+  }
+  const auto& port = qos.wire_protocol().port;
+  const auto domain = static_cast<std::uint32_t>(domain_id);
+  for (std::uint32_t id = 0; id < range; ++id) {
+    const std::uint32_t base =
+        port.portBase + port.domainIDGain * domain + port.participantIDGain * id;
+    if (udp_port_free_on_loopback(base + port.offsetd1) &&
+        udp_port_free_on_loopback(base + port.offsetd3)) {
+      return static_cast<std::int32_t>(id);
+    }
+  }
+  return -1;
+}
 
 }  // namespace
 
@@ -83,6 +132,9 @@ Participant::Participant(const ParticipantOptions& options)
     throw DdsError(where(file) + ": no participant profile '" + options.participant_profile + "'");
   }
   if (!options.name.empty()) qos.name(options.name);
+  if (qos.wire_protocol().participant_id < 0) {
+    qos.wire_protocol().participant_id = lowest_free_participant_id(qos, options.domain_id);
+  }
 
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
                                                    qos, nullptr, fdds::StatusMask::none());

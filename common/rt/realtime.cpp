@@ -29,6 +29,15 @@ std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
 
 std::vector<std::string> apply_rt_options(const RtOptions& options) {
   std::vector<std::string> warnings;
+  if (options.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(options.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+      warnings.push_back("cannot pin to CPU " + std::to_string(options.cpu) + " (" +
+                         std::strerror(errno) + ")");
+    }
+  }
   if (!options.enabled) return warnings;
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     warnings.push_back(std::string("mlockall failed (") + std::strerror(errno) +
@@ -39,15 +48,6 @@ std::vector<std::string> apply_rt_options(const RtOptions& options) {
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
     warnings.push_back("SCHED_FIFO priority " + std::to_string(options.priority) +
                        " not permitted (" + std::strerror(errno) + "): running SCHED_OTHER");
-  }
-  if (options.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(options.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0) {
-      warnings.push_back("cannot pin to CPU " + std::to_string(options.cpu) + " (" +
-                         std::strerror(errno) + ")");
-    }
   }
   return warnings;
 }

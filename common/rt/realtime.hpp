@@ -13,9 +13,9 @@ std::int64_t realtime_ns();   // CLOCK_REALTIME: the stamps on the wire (INTERFA
 std::int64_t monotonic_ns();  // CLOCK_MONOTONIC: scheduling
 
 struct RtOptions {
-  bool enabled = false;  // --rt
+  bool enabled = false;  // --rt: SCHED_FIFO + mlockall
   int priority = 80;     // SCHED_FIFO priority
-  int cpu = -1;          // pin to this CPU; -1: no pinning
+  int cpu = -1;          // pin to this CPU (with or without --rt); -1: no pinning
 };
 
 // Applies what it can; returns one warning per thing not permitted (never throws).

@@ -12,14 +12,16 @@ DOMAIN=$(( ($$ % 90) + 110 ))
 TMP=$(mktemp -d)
 PIDS=""
 cleanup() {
-  for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
-  wait 2>/dev/null
+  # TERM, so `timeout` passes it on to the load it runs; then KILL leftovers.
+  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.2
+  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
   rm -rf "$TMP"
 }
 trap cleanup EXIT INT TERM
 
 # Load the other core for the whole run, bounded in time.
-taskset -c 1 timeout $(( SECS * 8 + 120 )) sh -c 'while :; do :; done' &
+timeout $(( SECS * 8 + 120 )) taskset -c 1 sh -c 'while :; do :; done' &
 PIDS="$PIDS $!"
 
 field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
@@ -27,6 +29,7 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else
 
 for mode in "" "--rt"; do
   label=${mode:-"no-rt"}
+  echo "measuring $label ..." >&2
   bare=$("$BIN/loop_jitter_baseline" "$SECS" $mode --cpu 0 2>/dev/null)
   "$BIN/ffteleop-slave" $mode --cpu 0 --controller tuning --domain "$DOMAIN" \
     --record "$TMP/slave$label.rec" >"$TMP/slave.log" 2>&1 &

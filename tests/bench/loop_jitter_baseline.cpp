@@ -20,10 +20,6 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--rt") == 0) options.enabled = true;
     if (std::strcmp(argv[i], "--cpu") == 0 && i + 1 < argc) options.cpu = std::atoi(argv[++i]);
   }
-  if (options.cpu >= 0 && !options.enabled) {
-    options.enabled = true;  // pinning goes through apply_rt_options; keep SCHED_OTHER
-    options.priority = 0;
-  }
   for (const std::string& w : rt::apply_rt_options(options)) std::cerr << "warning: " << w << "\n";
   constexpr std::int64_t kPeriodNs = 1'000'000;
   const auto n = static_cast<std::size_t>(seconds * 1000);

@@ -288,6 +288,21 @@ TEST(ParticipantTest, EnvironmentOverridesTheProfileFile) {
   EXPECT_TRUE(std::filesystem::is_regular_file(default_profiles_file())) << default_profiles_file();
 }
 
+// Fast DDS 2.9.1 alone would number a process's participants 0, 1, 2, ...
+// for good, and peers only look for numbers below maxInitialPeersRange (10).
+TEST(ParticipantTest, ParticipantsCreatedLateInAProcessStillDiscoverEachOther) {
+  TestDomain domain;
+  for (int i = 0; i < 12; ++i) {
+    Participant p(options_for(domain, "short-lived-" + std::to_string(i)));
+  }
+  Participant master(options_for(domain, "late-master"));
+  Participant slave(options_for(domain, "late-slave"));
+  CommandWriter writer(master);
+  CommandReader reader(slave);
+  EXPECT_TRUE(writer.wait_for_match(kMatchTimeout));
+  EXPECT_TRUE(reader.wait_for_match(kMatchTimeout));
+}
+
 // ---------------------------------------------------------------------------
 // Every UDP socket the participant opens is bound to 127.0.0.1: nothing is
 // received from, or sent from, another interface.
@@ -412,6 +427,28 @@ TEST_F(InProcessTest, SamplesArriveIntactWithSaneStamps) {
   // Nothing more than what was written.
   EXPECT_EQ(command_reader.take(commands), 0u);
   EXPECT_EQ(command_reader.status().rejected_total, 0u);
+}
+
+// The reception stamp is Fast DDS's (when the sample reached the reader), not
+// the fallback (the time of take()).
+TEST_F(InProcessTest, ReceptionStampComesFromDds) {
+  CommandWriter writer(master_);
+  CommandReader reader(slave_);
+  ASSERT_TRUE(writer.wait_for_match(kMatchTimeout));
+  ASSERT_TRUE(reader.wait_for_match(kMatchTimeout));
+  std::array<Received<ForceCommand>, 4> buffer;
+  int checked = 0;
+  for (std::uint64_t seq = 1; seq <= 20 && checked < 5; ++seq) {
+    ASSERT_TRUE(writer.write(command_for(seq)));
+    // Let the sample arrive well before we take it.
+    std::this_thread::sleep_for(20ms);
+    const std::int64_t before_take = realtime_ns();
+    if (reader.take(buffer) != 1) continue;  // late on a busy machine: try the next
+    EXPECT_LT(buffer[0].reception_stamp_ns, before_take);
+    EXPECT_GE(buffer[0].reception_stamp_ns, buffer[0].source_stamp_ns);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
 }
 
 TEST_F(InProcessTest, DeadlineMissesCountWhenTheWriterStops) {
