@@ -32,6 +32,7 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(master)
 add_subdirectory(slave)
+add_subdirectory(netem)
 add_subdirectory(lab)
 
 enable_testing()

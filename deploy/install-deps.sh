@@ -6,7 +6,7 @@ set -eu
 PACKAGES="
   cmake ninja-build g++ pkg-config
   libeigen3-dev
-  libboost-dev libboost-program-options-dev
+  libboost-dev libboost-program-options-dev libboost-filesystem-dev
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools

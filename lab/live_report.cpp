@@ -51,8 +51,7 @@ const Row kRows[] = {
     {"impact_force_n", "mN", 1e3, [](const Metrics& m) { return m.impact_force_n; }},
     {"peak_contact_force_n", "mN", 1e3, [](const Metrics& m) { return m.peak_contact_force_n; }},
     {"collision_settling_s", "s", 1, [](const Metrics& m) { return m.collision_settling_s; }},
-    {"collision_settling_20_s", "s", 1,
-     [](const Metrics& m) { return m.collision_settling_20_s; }},
+    {"collision_settling_20_s", "s", 1, [](const Metrics& m) { return m.collision_settling_20_s; }},
     {"control_tv_n", "mN", 1e3,
      [](const Metrics& m) { return std::optional<double>(m.control_tv_n); }},
     {"max_abs_fc_dot_nps", "mN/s", 1e3,
@@ -82,7 +81,9 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
   std::ostringstream md;
   md << "# ffteleop live run\n\n"
      << "`ffteleop-master` and `ffteleop-slave` ran as separate processes on localhost over "
-        "Fast DDS (ffteleop " << kVersion << "), one controller after another. Each live "
+        "Fast DDS (ffteleop "
+     << kVersion
+     << "), one controller after another. Each live "
         "metric comes from the slave's recording by the same code as the offline simulator's; "
         "t = 0 is the master's first command.\n\n";
   ControllerMetrics live_all, offline_all;
@@ -94,7 +95,8 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
     recordings.push_back(read_recording(run.master_recording));
     recordings.push_back(read_recording(run.slave_recording));
     const RunAnalysis a = analyze_run({&recordings[0], &recordings[1]});
-    for (const std::string& w : a.warnings) std::cerr << "ffteleop run: " << name << ": " << w << "\n";
+    for (const std::string& w : a.warnings)
+      std::cerr << "ffteleop run: " << name << ": " << w << "\n";
     if (!a.metrics) throw std::runtime_error(name + ": the slave recording has no trajectory");
     const Metrics offline = Simulator(scenario, run.controller).run().metrics;
     slot(live_all, run.controller) = *a.metrics;

@@ -59,11 +59,12 @@ void ProcessGroup::start(const ChildSpec& spec) {
   Child* raw = child.get();
   try {
     child->process = bp::child(
-        bp::exe = spec.executable, bp::args = spec.args, (bp::std_out & bp::std_err) > spec.log_path,
-        bp::std_in < bp::null, io_,
+        bp::exe = spec.executable, bp::args = spec.args,
+        (bp::std_out & bp::std_err) > spec.log_path, bp::std_in < bp::null, io_,
         bp::on_exit = [raw](int exit, const std::error_code&) { raw->exit_code = exit; });
   } catch (const std::exception& e) {
-    throw std::runtime_error("cannot start " + spec.name + " (" + spec.executable + "): " + e.what());
+    throw std::runtime_error("cannot start " + spec.name + " (" + spec.executable +
+                             "): " + e.what());
   }
   children_.push_back(std::move(child));
 }

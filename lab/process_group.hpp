@@ -23,8 +23,8 @@ struct ChildSpec {
 
 struct ChildExit {
   std::string name;
-  int exit_code = 0;       // 128 + signal when killed
-  std::string last_line;   // the last line the child wrote to its log
+  int exit_code = 0;      // 128 + signal when killed
+  std::string last_line;  // the last line the child wrote to its log
 };
 
 class ProcessGroup {

@@ -60,17 +60,16 @@ LiveRun run_one(const RunSettings& settings, const Scenario& scenario, Controlle
   std::vector<std::string> master_args = {"--record", run.master_recording};
   master_args.insert(master_args.end(), common.begin(), common.end());
 
-  std::cout << "live " << name << ": slave and master on DDS domain " << settings.domain_id
-            << ", " << scenario.simulation.duration_s << " s ..." << std::endl;
-  group.start({"slave", sibling_executable("ffteleop-slave"), slave_args,
-               (dir / "slave.log").string()});
+  std::cout << "live " << name << ": slave and master on DDS domain " << settings.domain_id << ", "
+            << scenario.simulation.duration_s << " s ..." << std::endl;
+  group.start(
+      {"slave", sibling_executable("ffteleop-slave"), slave_args, (dir / "slave.log").string()});
   group.start({"master", sibling_executable("ffteleop-master"), master_args,
                (dir / "master.log").string()});
 
-  const double budget_s = scenario.simulation.duration_s + scenario.link.forward_delay_s +
-                          settings.extra_timeout_s;
-  const auto first =
-      group.wait_any(std::chrono::milliseconds(static_cast<long>(budget_s * 1000)));
+  const double budget_s =
+      scenario.simulation.duration_s + scenario.link.forward_delay_s + settings.extra_timeout_s;
+  const auto first = group.wait_any(std::chrono::milliseconds(static_cast<long>(budget_s * 1000)));
   if (group.interrupted()) {
     group.stop_all(std::chrono::milliseconds(3000));
     throw std::runtime_error("interrupted: every child stopped and reaped");
@@ -116,8 +115,8 @@ int run_run_command(int argc, char** argv) {
       "output directory (recordings, logs, report)")(
       "domain", po::value(&settings.domain_id)->default_value(settings.domain_id),
       "DDS domain id for master and slave")("rt", po::bool_switch(&settings.rt),
-                                             "pass --rt to master and slave")(
-      "no-plot", "skip the figures");
+                                            "pass --rt to master and slave")("no-plot",
+                                                                             "skip the figures");
   scenario_options.add_to(options);
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(options).run(), vm);
@@ -133,7 +132,8 @@ int run_run_command(int argc, char** argv) {
   } else if (auto kind = parse_controller_name(controller)) {
     settings.controllers = {*kind};
   } else {
-    throw po::error("--controller " + controller + ": expected direct, backstepping, tuning or all");
+    throw po::error("--controller " + controller +
+                    ": expected direct, backstepping, tuning or all");
   }
   const Scenario scenario = scenario_options.resolve();
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/cli/scenario_options.hpp"
 #include "common/control/controller.hpp"
 #include "common/metrics/claims.hpp"
 #include "common/scenario/scenario_io.hpp"
@@ -14,7 +15,6 @@
 #include "lab/figures.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/report.hpp"
-#include "common/cli/scenario_options.hpp"
 #include "lab/trace_csv.hpp"
 
 namespace ffteleop {

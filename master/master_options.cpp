@@ -15,12 +15,12 @@ bool MasterOptions::parse(int argc, char** argv) {
       "The operator side: runs the operator model on the received (delayed) slave state\n"
       "at the scenario's step (1 kHz) and publishes ffteleop/command. Starts once a slave\n"
       "is matched; stops after --duration.\n\nOptions");
-  options.add_options()
-      ("duration", po::value(&duration_s),
-       "operator run time in seconds (default: the scenario's duration + forward delay + 0.5 s, "
-       "so the slave is driven to the scenario's end)")
-      ("wait-for-slave-ms", po::value(&wait_ms)->default_value(wait_ms),
-       "how long to wait for a slave to match before giving up");
+  options.add_options()(
+      "duration", po::value(&duration_s),
+      "operator run time in seconds (default: the scenario's duration + forward delay + 0.5 s, "
+      "so the slave is driven to the scenario's end)")(
+      "wait-for-slave-ms", po::value(&wait_ms)->default_value(wait_ms),
+      "how long to wait for a slave to match before giving up");
   scenario_options.add_to(options);
   live.add_to(options, "master.rec");
   po::variables_map vm;

@@ -33,9 +33,8 @@ int run(int argc, char** argv) {
   for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
     std::cerr << "ffteleop-slave: warning: " << warning << "\n";
   }
-  dds::Participant participant(
-      {options.live.domain_id, options.live.dds_profiles, "ffteleop_participant_loopback",
-       "ffteleop-slave"});
+  dds::Participant participant({options.live.domain_id, options.live.dds_profiles,
+                                "ffteleop_participant_loopback", "ffteleop-slave"});
   dds::CommandReader commands(participant);
   dds::StateWriter states(participant);
   RecordingWriter recording(options.live.record_path, options.header(argc, argv));
@@ -53,7 +52,8 @@ int run(int argc, char** argv) {
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
   const std::int64_t end_ns =
       options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
-  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, std::string(controller_name(options.controller)));
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0,
+                  std::string(controller_name(options.controller)));
   rt::PeriodicTimer timer(period_ns);
   while (!rt::stop_requested() && (end_ns == 0 || rt::monotonic_ns() < end_ns)) {
     const int missed = timer.wait();
@@ -76,8 +76,8 @@ int run(int argc, char** argv) {
     }
     const dds::EndpointStatus link = commands.status();
     monitor.update(now_ns, link);
-    const SupervisorOutput safety = supervisor.update(
-        {now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
+    const SupervisorOutput safety =
+        supervisor.update({now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
     if (safety.status_changed) {
       monitor.status_changed(now_ns, safety);
       if (safety.cause == HoldCause::kTimeout || safety.cause == HoldCause::kLiveliness) {
@@ -102,8 +102,8 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    recording.slave_step({now_ns, out, applied, state.status, safety.hold_factor,
-                          slave.diagnostics(applied)});
+    recording.slave_step(
+        {now_ns, out, applied, state.status, safety.hold_factor, slave.diagnostics(applied)});
     if (fault) continue;
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);

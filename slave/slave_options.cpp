@@ -15,18 +15,18 @@ bool SlaveOptions::parse(int argc, char** argv) {
       "The robot side: reads ffteleop/command, runs the inner-loop controller and the\n"
       "simulated robot at the scenario's step (1 kHz), publishes ffteleop/state.\n"
       "Enters SAFE_HOLD when commands stop; returns to ACTIVE when they resume.\n\nOptions");
-  options.add_options()
-      ("controller", po::value(&controller_text)->default_value(controller_text),
-       "direct | backstepping | tuning")
-      ("duration", po::value(&duration_s)->default_value(duration_s),
-       "stop after this many seconds (0: run until SIGINT/SIGTERM)");
+  options.add_options()("controller", po::value(&controller_text)->default_value(controller_text),
+                        "direct | backstepping | tuning")(
+      "duration", po::value(&duration_s)->default_value(duration_s),
+      "stop after this many seconds (0: run until SIGINT/SIGTERM)");
   scenario_options.add_to(options);
   live.add_to(options, "slave.rec");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-slave", vm)) return false;
   const auto kind = parse_controller_name(controller_text);
   if (!kind) {
-    throw po::error("--controller " + controller_text + ": expected direct, backstepping or tuning");
+    throw po::error("--controller " + controller_text +
+                    ": expected direct, backstepping or tuning");
   }
   if (duration_s < 0) throw po::error("--duration must be >= 0");
   controller = *kind;

@@ -47,3 +47,6 @@ gtest_discover_tests(live_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEO
 add_subdirectory(dds)
 ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)
 ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.cpp LIBS ffteleop_lab ffteleop_record)
+
+# The netem impairment engine (pure): grammar, distributions, loss models.
+add_subdirectory(netem)

@@ -10,15 +10,16 @@ namespace po = boost::program_options;
 
 void LiveOptions::add_to(po::options_description& options, const std::string& default_record) {
   record_path = default_record;
-  options.add_options()
-      ("domain", po::value(&domain_id)->default_value(domain_id), "DDS domain id")
-      ("dds-profiles", po::value(&dds_profiles),
-       "Fast DDS XML profiles file (default: deploy/dds/ffteleop_profiles.xml)")
-      ("record", po::value(&record_path)->default_value(record_path),
-       "recording file (length-delimited protobuf); empty: none")
-      ("rt", po::bool_switch(&rt.enabled), "SCHED_FIFO + mlockall (warns and goes on if not permitted)")
-      ("rt-priority", po::value(&rt.priority)->default_value(rt.priority), "SCHED_FIFO priority with --rt")
-      ("cpu", po::value(&rt.cpu)->default_value(rt.cpu), "pin to this CPU (-1: no pinning)");
+  options.add_options()("domain", po::value(&domain_id)->default_value(domain_id), "DDS domain id")(
+      "dds-profiles", po::value(&dds_profiles),
+      "Fast DDS XML profiles file (default: deploy/dds/ffteleop_profiles.xml)")(
+      "record", po::value(&record_path)->default_value(record_path),
+      "recording file (length-delimited protobuf); empty: none")(
+      "rt", po::bool_switch(&rt.enabled),
+      "SCHED_FIFO + mlockall (warns and goes on if not permitted)")(
+      "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
+      "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
+                                       "pin to this CPU (-1: no pinning)");
 }
 
 bool parse_command_line(int argc, char** argv, const po::options_description& options,

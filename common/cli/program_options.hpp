@@ -20,7 +20,8 @@ struct LiveOptions {
 
 // Parses argv into vm with the given options; prints help and returns false
 // for --help/--version. Throws boost::program_options::error on bad input.
-bool parse_command_line(int argc, char** argv, const boost::program_options::options_description& options,
+bool parse_command_line(int argc, char** argv,
+                        const boost::program_options::options_description& options,
                         const char* program, boost::program_options::variables_map& vm);
 
 }  // namespace ffteleop

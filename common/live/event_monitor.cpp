@@ -53,8 +53,8 @@ void EventMonitor::update(std::int64_t now_ns, const dds::EndpointStatus& s) {
     recording_.event(now_ns, EventKind::kLivelinessRecovered, s.alive_writers, "");
   }
   if (s.matched != last_.matched) {
-    recording_.event(now_ns, s.matched > last_.matched ? EventKind::kPeerMatched
-                                                       : EventKind::kPeerLost,
+    recording_.event(now_ns,
+                     s.matched > last_.matched ? EventKind::kPeerMatched : EventKind::kPeerLost,
                      s.matched, "matched endpoints");
   }
   last_ = s;
@@ -97,10 +97,9 @@ void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected
     line += ", " + std::string(reject_reason_name(static_cast<RejectReason>(r))) + " " +
             std::to_string(rejected[r]);
   }
-  line += "; DDS deadline misses " + std::to_string(last_.deadline_missed_total) +
-          ", safe holds " + std::to_string(safe_hold_entries_) + ", peer losses " +
-          std::to_string(peer_losses_) + ", recording drops " +
-          std::to_string(recording_.dropped());
+  line += "; DDS deadline misses " + std::to_string(last_.deadline_missed_total) + ", safe holds " +
+          std::to_string(safe_hold_entries_) + ", peer losses " + std::to_string(peer_losses_) +
+          ", recording drops " + std::to_string(recording_.dropped());
   notice(line);
 }
 
@@ -119,8 +118,8 @@ void SlaveWatch::update(std::int64_t now_ns, bool fresh, const dds::EndpointStat
     monitor.peer_lost(now_ns, "state writer lost liveliness");
   } else if (now_ns - last_fresh_ns_ > timeout_ns_) {
     lost_ = true;
-    monitor.peer_lost(now_ns, "no state for " + std::to_string((now_ns - last_fresh_ns_) / 1000000) +
-                                  " ms");
+    monitor.peer_lost(
+        now_ns, "no state for " + std::to_string((now_ns - last_fresh_ns_) / 1000000) + " ms");
   }
 }
 

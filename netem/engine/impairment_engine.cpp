@@ -112,8 +112,8 @@ std::int64_t ImpairmentEngine::schedule_copy(std::int64_t now_ns, std::size_t si
     delayed_in_a_row_ = 0;
   } else {
     ++delayed_in_a_row_;
-    const std::int64_t delay = std::max<std::int64_t>(
-        0, trace_delay_ns != nullptr ? *trace_delay_ns : draw_delay());
+    const std::int64_t delay =
+        std::max<std::int64_t>(0, trace_delay_ns != nullptr ? *trace_delay_ns : draw_delay());
     if (spec_.rate.bits_per_second > 0) {
       link_free_ns_ = std::max(now_ns, link_free_ns_) + transmission_ns(size_bytes);
       release = link_free_ns_;

@@ -50,10 +50,10 @@
 namespace ffteleop::netem {
 
 struct Decision {
-  bool drop = false;                          // no copy is delivered (copies == 0)
-  int copies = 0;                             // 0, 1, or 2 with a duplicate
-  std::array<std::int64_t, 2> release_ns{};   // when each copy leaves, for [0, copies)
-  bool reordered = false;                     // a copy leaves before an earlier-sent sample
+  bool drop = false;                         // no copy is delivered (copies == 0)
+  int copies = 0;                            // 0, 1, or 2 with a duplicate
+  std::array<std::int64_t, 2> release_ns{};  // when each copy leaves, for [0, copies)
+  bool reordered = false;                    // a copy leaves before an earlier-sent sample
 };
 
 struct EngineCounters {

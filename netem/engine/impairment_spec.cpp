@@ -19,10 +19,8 @@ std::string format_rate(std::uint64_t bits) {
   static constexpr struct {
     std::uint64_t scale;
     const char* unit;
-  } kUnits[] = {{1'000'000'000'000, "tbit"},
-                {1'000'000'000, "gbit"},
-                {1'000'000, "mbit"},
-                {1'000, "kbit"}};
+  } kUnits[] = {
+      {1'000'000'000'000, "tbit"}, {1'000'000'000, "gbit"}, {1'000'000, "mbit"}, {1'000, "kbit"}};
   for (const auto& u : kUnits) {
     if (bits % u.scale == 0) return std::to_string(bits / u.scale) + u.unit;
   }

@@ -17,9 +17,9 @@ void LossModel::reset(const LossSpec& spec, Rng& rng) {
                        probability(state->p32_pct), probability(state->p23_pct),
                        probability(state->p14_pct), 1};
   } else if (const auto* ge = std::get_if<GilbertElliottLoss>(&spec)) {
-    model_ = GilbertElliott{probability(ge->p_pct), probability(ge->r_pct),
-                            probability(ge->one_minus_h_pct), probability(ge->one_minus_k_pct),
-                            false};
+    model_ =
+        GilbertElliott{probability(ge->p_pct), probability(ge->r_pct),
+                       probability(ge->one_minus_h_pct), probability(ge->one_minus_k_pct), false};
   } else {
     model_ = None{};
   }

@@ -14,8 +14,8 @@ std::string message(const SpecContext& context, std::size_t word_number, const W
   if (word != nullptr) {
     out += "'" + std::string(word->text) + "' (" + where(context, word->line, word->column) + ")";
   } else {
-    out += "(" + context.end_name + ", " + where(context, context.end.line, context.end.column) +
-           ")";
+    out +=
+        "(" + context.end_name + ", " + where(context, context.end.line, context.end.column) + ")";
   }
   return out + ": " + problem;
 }

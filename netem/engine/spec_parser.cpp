@@ -39,7 +39,9 @@ const std::string kPolicy = "expected a reorder policy (netem, fifo)";
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto lower = [](char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c + 32) : c; };
+    const auto lower = [](char c) {
+      return (c >= 'A' && c <= 'Z') ? static_cast<char>(c + 32) : c;
+    };
     if (lower(a[i]) != lower(b[i])) return false;
   }
   return true;
@@ -75,12 +77,12 @@ std::optional<double> rate_scale(std::string_view suffix) {
     std::string_view name;
     double scale;
   } kSuffixes[] = {
-      {"bit", 1.0},      {"kibit", 1024.0},         {"kbit", 1e3},
-      {"mibit", 0x1p20}, {"mbit", 1e6},             {"gibit", 0x1p30},
-      {"gbit", 1e9},     {"tibit", 0x1p40},         {"tbit", 1e12},
-      {"bps", 8.0},      {"kibps", 8.0 * 1024.0},   {"kbps", 8e3},
-      {"mibps", 0x1p23}, {"mbps", 8e6},             {"gibps", 0x1p33},
-      {"gbps", 8e9},     {"tibps", 8.0 * 0x1p40},   {"tbps", 8e12},
+      {"bit", 1.0},      {"kibit", 1024.0},       {"kbit", 1e3},
+      {"mibit", 0x1p20}, {"mbit", 1e6},           {"gibit", 0x1p30},
+      {"gbit", 1e9},     {"tibit", 0x1p40},       {"tbit", 1e12},
+      {"bps", 8.0},      {"kibps", 8.0 * 1024.0}, {"kbps", 8e3},
+      {"mibps", 0x1p23}, {"mbps", 8e6},           {"gibps", 0x1p33},
+      {"gbps", 8e9},     {"tibps", 8.0 * 0x1p40}, {"tbps", 8e12},
   };
   if (suffix.empty()) return 1.0;
   for (const auto& s : kSuffixes) {
@@ -94,10 +96,9 @@ std::optional<double> size_scale(std::string_view suffix) {
   static constexpr struct {
     std::string_view name;
     double scale;
-  } kSuffixes[] = {{"b", 1.0},        {"k", 1024.0},        {"kb", 1024.0},
-                   {"kbit", 128.0},   {"m", 0x1p20},        {"mb", 0x1p20},
-                   {"mbit", 0x1p17},  {"g", 0x1p30},        {"gb", 0x1p30},
-                   {"gbit", 0x1p27}};
+  } kSuffixes[] = {{"b", 1.0},     {"k", 1024.0},   {"kb", 1024.0},   {"kbit", 128.0},
+                   {"m", 0x1p20},  {"mb", 0x1p20},  {"mbit", 0x1p17}, {"g", 0x1p30},
+                   {"gb", 0x1p30}, {"gbit", 0x1p27}};
   if (suffix.empty()) return 1.0;
   for (const auto& s : kSuffixes) {
     if (iequals(s.name, suffix)) return s.scale;
@@ -213,8 +214,9 @@ class SpecParser {
     } else if (key == "jitter") {
       problem += ": a jitter is written after the delay, as in delay 100ms 10ms";
     } else if (key == "corrupt") {
-      problem += ": tc's 'corrupt' is not supported (samples are delayed, dropped or duplicated, "
-                 "never altered)";
+      problem +=
+          ": tc's 'corrupt' is not supported (samples are delayed, dropped or duplicated, "
+          "never altered)";
     } else if (key == "limit") {
       problem += ": tc's 'limit' is not supported (the queue is unbounded)";
     } else if (key == "ecn") {
@@ -340,8 +342,8 @@ class SpecParser {
   Int integer(std::size_t index, const std::string& what) const {
     const auto value = parse_integer<Int>(text(index));
     if (!value) {
-      fail(index, what + ", a whole number" +
-                      (std::numeric_limits<Int>::is_signed ? "" : " from 0"));
+      fail(index,
+           what + ", a whole number" + (std::numeric_limits<Int>::is_signed ? "" : " from 0"));
     }
     return *value;
   }
@@ -408,9 +410,9 @@ std::optional<double> parse_time_ns(std::string_view word, std::optional<double>
   static constexpr struct {
     std::string_view name;
     double ns;
-  } kUnits[] = {{"s", 1e9},    {"sec", 1e9},   {"secs", 1e9},  {"ms", 1e6},
-                {"msec", 1e6}, {"msecs", 1e6}, {"us", 1e3},    {"usec", 1e3},
-                {"usecs", 1e3}, {"ns", 1.0},   {"nsec", 1.0},  {"nsecs", 1.0}};
+  } kUnits[] = {{"s", 1e9},     {"sec", 1e9},   {"secs", 1e9}, {"ms", 1e6},
+                {"msec", 1e6},  {"msecs", 1e6}, {"us", 1e3},   {"usec", 1e3},
+                {"usecs", 1e3}, {"ns", 1.0},    {"nsec", 1.0}, {"nsecs", 1.0}};
   const auto number = split_number(word);
   if (!number) return std::nullopt;
   if (number->suffix.empty()) {

@@ -54,8 +54,8 @@ class Splitter {
  private:
   void close_word(StepWords& step, std::size_t end) {
     if (!word_start_set_) return;
-    step.words.push_back(Word{text_.substr(word_start_, end - word_start_), line_,
-                              word_start_ - line_start_ + 1});
+    step.words.push_back(
+        Word{text_.substr(word_start_, end - word_start_), line_, word_start_ - line_start_ + 1});
     word_start_set_ = false;
     word_start_ = 0;
   }

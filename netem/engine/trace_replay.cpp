@@ -84,8 +84,9 @@ class TraceParser {
     for (std::size_t i = 0; i < fields.size(); ++i) {
       for (const auto& column : kDelayColumns) {
         if (fields[i] != column.name) continue;
-        if (have_delay) fail("expected one delay column, found " + h.delay_name + " and " +
-                             std::string(column.name));
+        if (have_delay)
+          fail("expected one delay column, found " + h.delay_name + " and " +
+               std::string(column.name));
         have_delay = true;
         h.delay = i;
         h.delay_name = column.name;
@@ -97,9 +98,10 @@ class TraceParser {
       }
     }
     if (!have_delay) {
-      fail("expected a header naming a delay column (delay_ms, delay_us or delay_ns) and "
-           "optionally lost, as in delay_ms,lost; found '" +
-           std::string(line) + "'");
+      fail(
+          "expected a header naming a delay column (delay_ms, delay_us or delay_ns) and "
+          "optionally lost, as in delay_ms,lost; found '" +
+          std::string(line) + "'");
     }
     return h;
   }

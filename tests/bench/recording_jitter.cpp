@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
       // (slave reception − send stamp) plus the echoing state's.
       std::unordered_map<std::uint64_t, double> forward_ms;
       for (const ReceivedCommandEntry& c : slave.commands_received) {
-        forward_ms[c.command.seq] = static_cast<double>(c.reception_stamp_ns - c.command.stamp_ns) * 1e-6;
+        forward_ms[c.command.seq] =
+            static_cast<double>(c.reception_stamp_ns - c.command.stamp_ns) * 1e-6;
       }
       std::vector<double> transport_ms;
       for (const ReceivedStateEntry& s : master.states_received) {

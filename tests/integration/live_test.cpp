@@ -39,11 +39,12 @@ class LiveTest : public ::testing::Test {
   std::vector<std::string> slave_args(const std::string& controller, const std::string& rec) {
     // --rt: SCHED_FIFO keeps a busy CI machine (parallel builds, other tests)
     // from starving the 1 kHz loops into false safe holds; it warns if refused.
-    return {FFTELEOP_SLAVE, "--rt",    "--controller", controller,
-            "--domain",     std::to_string(domain_.id()), "--record",     path(rec)};
+    return {FFTELEOP_SLAVE, "--rt",     "--controller",
+            controller,     "--domain", std::to_string(domain_.id()),
+            "--record",     path(rec)};
   }
   std::vector<std::string> master_args(const std::string& rec, double duration_s) {
-    return {FFTELEOP_MASTER, "--rt",     "--domain",   std::to_string(domain_.id()),
+    return {FFTELEOP_MASTER, "--rt",    "--domain",   std::to_string(domain_.id()),
             "--record",      path(rec), "--duration", std::to_string(duration_s)};
   }
   // Status of the newest slave step recorded so far (the recording is read while written).
@@ -115,7 +116,8 @@ TEST_F(LiveTest, KillMinus9OfTheMasterHoldsSafelyAndARestartedMasterResumes) {
         previous->status == SlaveStatus::kSafeHold) {
       // While held, the applied command ramps at the configured rate, in time: no step.
       const double dt_s = static_cast<double>(s.stamp_ns - previous->stamp_ns) * 1e-9;
-      EXPECT_LE(s.hold_factor, previous->hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
+      EXPECT_LE(s.hold_factor,
+                previous->hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
       EXPECT_GE(s.hold_factor, previous->hold_factor - dt_s / scenario_.safety.hold_ramp_s - 1e-9);
     }
     if (first_hold != nullptr && back_active == nullptr && s.stamp_ns > restart_ns &&
@@ -204,8 +206,8 @@ TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
         Simulator(offline_scenario, *parse_controller_name(controller)).run().metrics;
     // Tolerances: live adds ~0.1 ms of transport and up to a period of loop
     // phase to the 0-delay loop, and VM hiccups can cost a safe hold.
-    auto near = [](const char* what, const std::optional<double>& l,
-                   const std::optional<double>& o, double rel) {
+    auto near = [](const char* what, const std::optional<double>& l, const std::optional<double>& o,
+                   double rel) {
       ASSERT_TRUE(l && o) << what;
       EXPECT_NEAR(*l, *o, rel * std::abs(*o)) << what << " live " << *l << " offline " << *o;
     };

@@ -146,16 +146,13 @@ std::vector<DistributionCase> cases() {
   const double e2 = 3.0 - 2.0 / xc;
   const auto uniform_cdf = [](double x) { return std::clamp((x + 1.0) / 2.0, 0.0, 1.0); };
   const auto pareto_cdf = [](double x) { return x >= kAtClip ? 1.0 : pareto_continuous(x); };
-  const auto pareto_left = [](double x) {
-    return pareto_continuous(std::min(x, kTableMax));
-  };
+  const auto pareto_left = [](double x) { return pareto_continuous(std::min(x, kTableMax)); };
   return {
       {"uniform", 0.0, 1.0 / std::sqrt(3.0), uniform_cdf, uniform_cdf},
       {"normal", 0.0, 1.0, normal_cdf, normal_cdf},
       {"pareto", 4.0 / 3.0 * (e1 - 1.5), 4.0 / 3.0 * std::sqrt(e2 - e1 * e1), pareto_cdf,
        pareto_left},
-      {"paretonormal", -0.024692, 0.834936, paretonormal_cdf,
-       paretonormal_cdf},
+      {"paretonormal", -0.024692, 0.834936, paretonormal_cdf, paretonormal_cdf},
   };
 }
 

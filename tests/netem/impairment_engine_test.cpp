@@ -69,8 +69,8 @@ TEST(ImpairmentEngine, DuplicateAndLossFollowTheKernelArithmetic) {
   }
   // The surviving duplicate meets the loss model again: P(2 copies) = (1 - L)^2.
   const auto lossy = run("duplicate 100% loss 20%", 100'000);
-  const auto twice = std::count_if(lossy.begin(), lossy.end(),
-                                   [](const Decision& d) { return d.copies == 2; });
+  const auto twice =
+      std::count_if(lossy.begin(), lossy.end(), [](const Decision& d) { return d.copies == 2; });
   EXPECT_NEAR(static_cast<double>(twice) / 1e5, 0.64, 0.006);
 }
 

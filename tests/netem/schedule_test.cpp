@@ -100,7 +100,8 @@ TEST(Schedule, AStepsSeedRestartsTheRandomStream) {
 }
 
 TEST(Schedule, ParseImpairmentTakesASpecOrASchedule) {
-  EXPECT_EQ(parse_impairment("delay 100ms"), (Schedule{{ScheduleStep{0, parse_spec("delay 100ms")}}}));
+  EXPECT_EQ(parse_impairment("delay 100ms"),
+            (Schedule{{ScheduleStep{0, parse_spec("delay 100ms")}}}));
   EXPECT_EQ(parse_impairment("0s delay 1ms; 2s loss 1%"),
             parse_schedule("0s delay 1ms; 2s loss 1%"));
   EXPECT_EQ(parse_impairment(""), (Schedule{{ScheduleStep{0, ImpairmentSpec{}}}}));

@@ -36,8 +36,7 @@ TEST(SpecParser, MalformedSpecsGiveExactMessages) {
       {"delya 100ms", "netem spec: word 1 'delya' (column 1): " + kKeywords},
       // missing time, at the end and before the next keyword
       {"delay", "netem spec: word 2 (end of spec, column 6): " + kTime + " after 'delay'"},
-      {"loss 1% delay",
-       "netem spec: word 4 (end of spec, column 14): " + kTime + " after 'delay'"},
+      {"loss 1% delay", "netem spec: word 4 (end of spec, column 14): " + kTime + " after 'delay'"},
       {"delay loss 1%", "netem spec: word 2 'loss' (column 7): " + kTime},
       // bad unit
       {"delay 100mm", "netem spec: word 2 '100mm' (column 7): " + kTime},
@@ -50,9 +49,8 @@ TEST(SpecParser, MalformedSpecsGiveExactMessages) {
        "netem spec: word 2 '-5ms' (column 7): expected a time like 100ms, not a negative one"},
       {"duplicate -1%", "netem spec: word 2 '-1%' (column 11): " + kRange},
       // jitter without delay
-      {"jitter 10ms",
-       "netem spec: word 1 'jitter' (column 1): " + kKeywords +
-           ": a jitter is written after the delay, as in delay 100ms 10ms"},
+      {"jitter 10ms", "netem spec: word 1 'jitter' (column 1): " + kKeywords +
+                          ": a jitter is written after the delay, as in delay 100ms 10ms"},
       {"10ms 5ms", "netem spec: word 1 '10ms' (column 1): " + kKeywords +
                        ": a number must follow a keyword, as in delay 100ms 10ms"},
       {"delay 100ms distribution normal",
@@ -174,8 +172,7 @@ TEST(SpecParser, TimesFollowTc) {
 
 TEST(SpecParser, LossModelDefaultsAreTcs) {
   EXPECT_EQ(parse_spec("loss state 5%").loss, LossSpec(StateLoss{5.0, 95.0, 0.0, 100.0, 0.0}));
-  EXPECT_EQ(parse_spec("loss state 5% 30%").loss,
-            LossSpec(StateLoss{5.0, 30.0, 0.0, 100.0, 0.0}));
+  EXPECT_EQ(parse_spec("loss state 5% 30%").loss, LossSpec(StateLoss{5.0, 30.0, 0.0, 100.0, 0.0}));
   EXPECT_EQ(parse_spec("loss gemodel 1%").loss,
             LossSpec(GilbertElliottLoss{1.0, 99.0, 100.0, 0.0}));
   EXPECT_EQ(parse_spec("loss gemodel 1% 10% 70%").loss,
@@ -188,7 +185,7 @@ TEST(SpecParser, RatesFollowTc) {
   EXPECT_EQ(parse_spec("rate 1kbit").rate.bits_per_second, 1'000u);
   EXPECT_EQ(parse_spec("rate 1Mbit").rate.bits_per_second, 1'000'000u);
   EXPECT_EQ(parse_spec("rate 1kibit").rate.bits_per_second, 1'024u);
-  EXPECT_EQ(parse_spec("rate 500").rate.bits_per_second, 500u);  // bare: bit/s
+  EXPECT_EQ(parse_spec("rate 500").rate.bits_per_second, 500u);      // bare: bit/s
   EXPECT_EQ(parse_spec("rate 1kbps").rate.bits_per_second, 8'000u);  // tc: kilobytes/s
   EXPECT_EQ(parse_spec("rate 2bps").rate.bits_per_second, 16u);
   EXPECT_EQ(parse_spec("rate 1mbit 20 48 -4").rate, (RateSpec{1'000'000, 20, 48, -4}));

@@ -43,8 +43,10 @@ TEST(TraceReplay, ParsesDelaysAndLosses) {
   const std::vector<TraceSample> expected = {
       {100'500'000, false}, {99'000'000, false}, {0, true}, {0, true}};
   EXPECT_EQ(t.samples, expected);
-  EXPECT_EQ(parse_trace("delay_us\n250\n", "u").samples, (std::vector<TraceSample>{{250'000, false}}));
-  EXPECT_EQ(parse_trace("lost,delay_ns\n0,7\n", "n").samples, (std::vector<TraceSample>{{7, false}}));
+  EXPECT_EQ(parse_trace("delay_us\n250\n", "u").samples,
+            (std::vector<TraceSample>{{250'000, false}}));
+  EXPECT_EQ(parse_trace("lost,delay_ns\n0,7\n", "n").samples,
+            (std::vector<TraceSample>{{7, false}}));
 }
 
 TEST(TraceReplay, EngineReproducesTheFileAndStartsAgainAfterTheEnd) {
