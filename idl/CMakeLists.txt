@@ -3,6 +3,7 @@
 set(FFTELEOP_PROTOS
   scenario.proto
   recording.proto
+  netem.proto
 )
 
 # Generated into <build>/generated/idl so that code includes "idl/<name>.pb.h";

@@ -109,7 +109,12 @@ class WriterListener final : public fdds::DataWriterListener {
 
 class ReaderListener final : public fdds::DataReaderListener {
  public:
-  explicit ReaderListener(Counters& counters) : counters_(counters) {}
+  ReaderListener(Counters& counters, DataAvailable on_data)
+      : counters_(counters), on_data_(std::move(on_data)) {}
+
+  void on_data_available(fdds::DataReader*) override {
+    if (on_data_) on_data_();
+  }
 
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& info) override {
@@ -128,15 +133,19 @@ class ReaderListener final : public fdds::DataReaderListener {
     }
   }
 
-  // No data_available: the real-time loop polls take() instead, so Fast DDS's
-  // receive thread never runs our code per sample.
-  static fdds::StatusMask mask() {
-    return fdds::StatusMask::subscription_matched() << fdds::StatusMask::requested_deadline_missed()
-                                                    << fdds::StatusMask::liveliness_changed();
+  // data_available only when asked for: a real-time loop polls take()
+  // instead, so Fast DDS's receive thread never runs our code per sample.
+  fdds::StatusMask mask() const {
+    fdds::StatusMask m = fdds::StatusMask::subscription_matched()
+                         << fdds::StatusMask::requested_deadline_missed()
+                         << fdds::StatusMask::liveliness_changed();
+    if (on_data_) m << fdds::StatusMask::data_available();
+    return m;
   }
 
  private:
   Counters& counters_;
+  DataAvailable on_data_;
 };
 
 // One DataWriter on one topic, with its listener. Members are destroyed in
@@ -175,14 +184,14 @@ class WriterBase {
 class ReaderBase {
  public:
   ReaderBase(const std::shared_ptr<detail::ParticipantCore>& core, fdds::Topic* topic,
-             const std::string& profile)
-      : core_(core) {
+             const std::string& profile, DataAvailable on_data)
+      : core_(core), listener_(counters_, std::move(on_data)) {
     fdds::DataReaderQos qos;
     if (core_->subscriber->get_datareader_qos_from_profile(profile, qos) !=
         ReturnCode_t::RETCODE_OK) {
       throw DdsError(where(*core_, "no data_reader", profile));
     }
-    reader_ = core_->subscriber->create_datareader(topic, qos, &listener_, ReaderListener::mask());
+    reader_ = core_->subscriber->create_datareader(topic, qos, &listener_, listener_.mask());
     if (reader_ == nullptr) {
       throw DdsError(where(*core_, "data_reader", profile) + " on " + topic->get_name() +
                      ": refused by Fast DDS (see Fast DDS's log)");
@@ -218,7 +227,7 @@ class ReaderBase {
  private:
   std::shared_ptr<detail::ParticipantCore> core_;
   Counters counters_;
-  ReaderListener listener_{counters_};
+  ReaderListener listener_;
   fdds::DataReader* reader_ = nullptr;
 };
 
@@ -265,8 +274,9 @@ bool StateWriter::wait_for_match(std::chrono::milliseconds timeout) const {
   return impl_->base.counters().wait_for_match(timeout);
 }
 
-CommandReader::CommandReader(Participant& participant, const std::string& profile)
-    : impl_(new Impl{{participant.core(), participant.core()->command_topic, profile}, {}}) {}
+CommandReader::CommandReader(Participant& participant, const std::string& profile,
+                           DataAvailable on_data)
+    : impl_(new Impl{{participant.core(), participant.core()->command_topic, profile, std::move(on_data)}, {}}) {}
 CommandReader::~CommandReader() = default;
 std::size_t CommandReader::take(std::span<Received<ForceCommand>> out) {
   return impl_->base.take<ForceCommand>(impl_->wire, out);
@@ -276,8 +286,9 @@ bool CommandReader::wait_for_match(std::chrono::milliseconds timeout) const {
   return impl_->base.counters().wait_for_match(timeout);
 }
 
-StateReader::StateReader(Participant& participant, const std::string& profile)
-    : impl_(new Impl{{participant.core(), participant.core()->state_topic, profile}, {}}) {}
+StateReader::StateReader(Participant& participant, const std::string& profile,
+                           DataAvailable on_data)
+    : impl_(new Impl{{participant.core(), participant.core()->state_topic, profile, std::move(on_data)}, {}}) {}
 StateReader::~StateReader() = default;
 std::size_t StateReader::take(std::span<Received<SlaveState>> out) {
   return impl_->base.take<SlaveState>(impl_->wire, out);

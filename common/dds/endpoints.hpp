@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -42,6 +43,11 @@ struct Received {
   std::int64_t reception_stamp_ns = 0;  // DDS reception time, else CLOCK_REALTIME at take()
 };
 
+// Called on a Fast DDS thread when samples arrive, for event-driven readers
+// (the netem relay). Must not block; take() may then be called from any one
+// thread at a time.
+using DataAvailable = std::function<void()>;
+
 // The four classes below share one behaviour:
 // - The constructor throws DdsError (naming the profile file and profile) when
 //   the profile is missing or Fast DDS refuses the endpoint.
@@ -73,7 +79,8 @@ class CommandWriter {
 class CommandReader {
  public:
   explicit CommandReader(Participant& participant,
-                         const std::string& profile = "ffteleop_command_reader");
+                         const std::string& profile = "ffteleop_command_reader",
+                         DataAvailable on_data = {});
   ~CommandReader();
   CommandReader(const CommandReader&) = delete;
   CommandReader& operator=(const CommandReader&) = delete;
@@ -107,7 +114,8 @@ class StateWriter {
 class StateReader {
  public:
   explicit StateReader(Participant& participant,
-                       const std::string& profile = "ffteleop_state_reader");
+                       const std::string& profile = "ffteleop_state_reader",
+                       DataAvailable on_data = {});
   ~StateReader();
   StateReader(const StateReader&) = delete;
   StateReader& operator=(const StateReader&) = delete;

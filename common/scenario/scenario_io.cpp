@@ -238,6 +238,17 @@ Scenario preset_scenario(std::string_view name) {
 
 std::vector<std::string> preset_names() { return {"paper", "paper-calibrated"}; }
 
+void read_text_format_file(const std::string& path, pb::Message& message) {
+  const std::string text = read_file(path);
+  pb::TextFormat::Parser parser;
+  FirstErrorCollector errors;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(text, &message)) {
+    throw ConfigError(located(path, errors.location(),
+                              errors.message().value_or("not valid text format")));
+  }
+}
+
 Scenario load_scenario_file(const std::string& path, const Scenario& base) {
   const std::string text = read_file(path);
   pb::TextFormat::Parser parser;

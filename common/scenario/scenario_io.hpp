@@ -14,6 +14,10 @@
 
 #include "common/scenario/scenario.hpp"
 
+namespace google::protobuf {
+class Message;
+}
+
 namespace ffteleop {
 
 // A bad configuration. The message is one line:
@@ -35,6 +39,11 @@ std::vector<std::string> preset_names();
 // keep base's values; an empty file gives base) and validates the result. A
 // field may appear once per file. Files over 1 MiB are refused.
 Scenario load_scenario_file(const std::string& path, const Scenario& base);
+
+// Parses the text-format file at `path` (at most 1 MiB) into `message`, for
+// the other configuration files (netem's, experiments'). Throws ConfigError
+// "<path>:<line>:<column>: <reason>" with unknown fields' closest names.
+void read_text_format_file(const std::string& path, google::protobuf::Message& message);
 
 // Applies one "PATH=VALUE" (PATH as to_text() prints it, e.g.
 // "environment.wall_stiffness_n_per_m=120", "command_filter.mode=EXACT";

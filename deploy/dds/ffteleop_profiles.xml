@@ -293,5 +293,77 @@
         </data_sharing>
       </qos>
     </data_reader>
+
+    <!--
+      ffteleop-netem's readers: the stream readers' QoS (so they match the
+      same writers) but KEEP_LAST 64: the relay must forward every sample,
+      and its Asio thread may take a burst late, where depth 1 would lose all
+      but the newest. The readers downstream of netem still keep only one.
+    -->
+    <data_reader profile_name="ffteleop_netem_command_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_reader profile_name="ffteleop_netem_state_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

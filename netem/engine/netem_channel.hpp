@@ -1,6 +1,6 @@
 // A Channel<Sample> (common/sim/channel.hpp) through the impairment engine, for
 // the offline simulator: each sent sample gets its fate from the engine, its
-// copies wait in a min-heap by release time, and receive() acts as a DDS
+// copies wait in a ReleaseQueue, and receive() acts as a DDS
 // KEEP_LAST 1 reader that acts on the newest seq (INTERFACES.md):
 //
 //  * of the copies released by `now`, only the one sent last (highest send
@@ -24,6 +24,7 @@
 
 #include "common/sim/channel.hpp"
 #include "netem/engine/impairment_engine.hpp"
+#include "netem/engine/release_queue.hpp"
 
 namespace ffteleop::netem {
 
@@ -39,39 +40,35 @@ template <typename Sample>
 class NetemChannel final : public Channel<Sample> {
  public:
   // `sample_size_bytes` is what rate and slot count per sample;
-  // `expected_in_flight` sizes the heap up front (it grows if needed).
+  // `expected_in_flight` sizes the queue up front (it grows if needed).
   NetemChannel(ImpairmentEngine engine, std::size_t sample_size_bytes,
                std::size_t expected_in_flight = 1024)
-      : engine_(std::move(engine)), sample_size_bytes_(sample_size_bytes) {
-    heap_.reserve(expected_in_flight);
-  }
+      : engine_(std::move(engine)),
+        sample_size_bytes_(sample_size_bytes),
+        queue_(expected_in_flight) {}
 
   void send(std::int64_t now_ns, const Sample& sample) override {
     ++counters_.sent;
     const Decision decision = engine_.decide(now_ns, sample_size_bytes_);
     for (int i = 0; i < decision.copies; ++i) {
-      heap_.push_back(Entry{decision.release_ns[static_cast<std::size_t>(i)], next_index_, sample});
-      std::push_heap(heap_.begin(), heap_.end(), LeavesLater{});
+      queue_.push(decision.release_ns[static_cast<std::size_t>(i)], next_index_, sample);
     }
     ++next_index_;
   }
 
   std::optional<Sample> receive(std::int64_t now_ns) override {
-    std::optional<Entry> newest;
-    while (!heap_.empty() && heap_.front().release_ns <= now_ns) {
-      std::pop_heap(heap_.begin(), heap_.end(), LeavesLater{});
-      Entry entry = std::move(heap_.back());
-      heap_.pop_back();
+    std::optional<QueuedCopy<Sample>> newest;
+    queue_.release_due(now_ns, [&](QueuedCopy<Sample>&& copy) {
       ++counters_.forwarded;
-      if (delivered_any_ && entry.index <= last_delivered_index_) {
+      if (delivered_any_ && copy.index <= last_delivered_index_) {
         ++counters_.stale;
-      } else if (!newest || entry.index > newest->index) {
+      } else if (!newest || copy.index > newest->index) {
         if (newest) ++counters_.superseded;
-        newest = std::move(entry);
+        newest = std::move(copy);
       } else {
         ++counters_.superseded;
       }
-    }
+    });
     if (!newest) return std::nullopt;
     ++counters_.delivered;
     delivered_any_ = true;
@@ -82,25 +79,12 @@ class NetemChannel final : public Channel<Sample> {
   const NetemChannelCounters& counters() const { return counters_; }
   // Dropped, duplicated and reordered samples are counted by the engine.
   const ImpairmentEngine& engine() const { return engine_; }
-  std::size_t in_flight() const { return heap_.size(); }
+  std::size_t in_flight() const { return queue_.size(); }
 
  private:
-  struct Entry {
-    std::int64_t release_ns = 0;
-    std::uint64_t index = 0;  // send order
-    Sample sample{};
-  };
-
-  // The heap's front is the copy that leaves first (ties in send order).
-  struct LeavesLater {
-    bool operator()(const Entry& a, const Entry& b) const {
-      return a.release_ns != b.release_ns ? a.release_ns > b.release_ns : a.index > b.index;
-    }
-  };
-
   ImpairmentEngine engine_;
   std::size_t sample_size_bytes_;
-  std::vector<Entry> heap_;
+  ReleaseQueue<Sample> queue_;
   std::uint64_t next_index_ = 0;
   bool delivered_any_ = false;
   std::uint64_t last_delivered_index_ = 0;

@@ -1,0 +1,339 @@
+// ffteleop-netem: the delay/jitter/loss injector between master and slave.
+// It joins the master-side domain (readers of commands, writer of states) and
+// the slave-side domain (the reverse), and forwards each sample at the instant
+// its direction's impairment engine schedules, on one Boost.Asio thread:
+//  * Fast DDS's receive threads only post "data available" to that thread;
+//  * it takes the samples, asks the engine (RelayLink) for each one's fate and
+//    arms an absolute-time steady_timer (CLOCK_MONOTONIC) for the earliest
+//    release; at release it writes the samples unchanged (seq and stamps kept);
+//  * SIGHUP re-reads --config and switches specs without a restart;
+//    SIGINT/SIGTERM stop it, printing the statistics (also every few seconds).
+// The master side is offered only once the slave side has matched, so that a
+// master, which starts once matched, loses no command to the slave's discovery.
+#include <sys/prctl.h>
+
+#include <array>
+#include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "common/cli/program_options.hpp"
+#include "common/dds/endpoints.hpp"
+#include "common/rt/realtime.hpp"
+#include "common/scenario/scenario_io.hpp"
+#include "netem/engine/netem_links.hpp"
+#include "netem/relay/relay_config.hpp"
+#include "netem/relay/relay_link.hpp"
+#include "netem/relay/relay_stats.hpp"
+
+namespace ffteleop::netem {
+namespace {
+
+namespace asio = boost::asio;
+namespace po = boost::program_options;
+
+struct NetemOptions {
+  int master_domain = 0;
+  int slave_domain = 1;
+  std::string forward_text;  // from --forward, else the config, else none
+  std::string backward_text;
+  std::string config_path;
+  std::string dds_profiles;
+  std::string stats_json_path;
+  double stats_interval_s = 5.0;
+  double duration_s = 0.0;
+  int wait_for_slave_ms = 0;
+  rt::RtOptions rt;
+  RelayImpairments impairments;
+
+  bool parse(int argc, char** argv) {
+    po::options_description options(
+        "Usage: ffteleop-netem [options]\n\n"
+        "Forwards ffteleop/command from the master-side domain to the slave-side domain\n"
+        "and ffteleop/state back, each through its own tc-netem style impairment, e.g.\n"
+        "  ffteleop-netem --forward 'delay 100ms' --backward 'delay 100ms 10ms loss 1%'\n"
+        "A spec may also be a schedule: '0s delay 100ms; 10s delay 100ms loss 100%'.\n"
+        "Under jitter, samples are reordered as Linux netem does; add 'reorder-policy fifo'\n"
+        "to keep them in order. SIGHUP re-reads --config; SIGINT/SIGTERM stop.\n\nOptions");
+    options.add_options()("forward", po::value(&forward_text),
+                          "impairment master -> slave (commands); default: none")(
+        "backward", po::value(&backward_text),
+        "impairment slave -> master (states); default: none")(
+        "config", po::value(&config_path),
+        "netem config (idl/netem.proto, text format): forward/backward; re-read on SIGHUP")(
+        "master-domain", po::value(&master_domain)->default_value(master_domain),
+        "DDS domain of the master side")(
+        "slave-domain", po::value(&slave_domain)->default_value(slave_domain),
+        "DDS domain of the slave side")("dds-profiles", po::value(&dds_profiles),
+                                        "Fast DDS XML profiles file")(
+        "stats-interval-s", po::value(&stats_interval_s)->default_value(stats_interval_s),
+        "print statistics this often (0: only at exit)")(
+        "stats-json", po::value(&stats_json_path), "write the final statistics as JSON here")(
+        "duration", po::value(&duration_s)->default_value(duration_s),
+        "stop after this many seconds of forwarding (0: until SIGINT/SIGTERM)")(
+        "wait-for-slave-ms", po::value(&wait_for_slave_ms)->default_value(wait_for_slave_ms),
+        "give up if no slave matches within this time (0: wait for ever)")(
+        "rt", po::bool_switch(&rt.enabled), "SCHED_FIFO + mlockall (warns if not permitted)")(
+        "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
+        "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
+                                         "pin to this CPU (-1: no pinning)");
+    po::variables_map vm;
+    if (!parse_command_line(argc, argv, options, "ffteleop-netem", vm)) return false;
+    if (master_domain == slave_domain) {
+      throw po::error("--master-domain and --slave-domain must differ (both " +
+                      std::to_string(master_domain) + "), or samples would bypass netem");
+    }
+    if (stats_interval_s < 0) throw po::error("--stats-interval-s must be >= 0");
+    if (duration_s < 0) throw po::error("--duration must be >= 0");
+    if (wait_for_slave_ms < 0) throw po::error("--wait-for-slave-ms must be >= 0");
+    if (!config_path.empty()) impairments = load_relay_config(config_path);
+    if (vm.count("forward")) impairments.forward = parse_direction(forward_text, "--forward");
+    if (vm.count("backward")) impairments.backward = parse_direction(backward_text, "--backward");
+    return true;
+  }
+};
+
+Schedule schedule_of(const std::optional<DirectionImpairment>& d) {
+  return d ? d->schedule : Schedule{};
+}
+
+// One direction: the pure RelayLink plus its DDS reader, writer and timer.
+template <typename Sample, typename Reader, typename Writer>
+class Direction {
+ public:
+  Direction(std::string name, asio::io_context& io, std::int64_t start_ns,
+            const Schedule& schedule, std::size_t wire_bytes)
+      : name_(std::move(name)),
+        io_(io),
+        start_ns_(start_ns),
+        link_(ImpairmentEngine(schedule), wire_bytes),
+        timer_(io) {}
+
+  void connect(Reader& reader, Writer& writer) {
+    reader_ = &reader;
+    writer_ = &writer;
+  }
+
+  // From a Fast DDS thread: one drain at a time is queued.
+  void on_data_available() {
+    if (!drain_posted_.exchange(true)) asio::post(io_, [this] { drain(); });
+  }
+
+  void change(const Schedule& schedule) {
+    link_.change(schedule);
+    release();  // the spec may have no delay any more
+  }
+
+  std::string line() { return stats_line(name_, link_.stats(), link_.in_flight()); }
+  std::string json() { return stats_json(link_.stats(), link_.in_flight()); }
+
+ private:
+  std::int64_t now_ns() const { return rt::monotonic_ns() - start_ns_; }
+
+  void drain() {
+    drain_posted_.store(false);
+    if (reader_ == nullptr) return;
+    std::size_t n;
+    while ((n = reader_->take(batch_)) > 0) {
+      const std::int64_t now = now_ns();
+      for (std::size_t i = 0; i < n; ++i) link_.arrive(now, batch_[i].sample);
+    }
+    release();
+  }
+
+  // Writes what is due, then arms the timer for the next release.
+  void release() {
+    link_.release_due(now_ns(), [this](const Sample& s) { return writer_->write(s); });
+    const std::int64_t next = link_.next_release_ns();
+    if (next == ReleaseQueue<int>::kNever || (armed_ && armed_ns_ <= next)) return;
+    armed_ = true;
+    armed_ns_ = next;
+    const std::uint64_t generation = ++generation_;
+    timer_.expires_at(asio::steady_timer::time_point(std::chrono::nanoseconds(start_ns_ + next)));
+    timer_.async_wait([this, generation](const boost::system::error_code& ec) {
+      if (ec || generation != generation_) return;  // re-armed earlier meanwhile
+      armed_ = false;
+      release();
+    });
+  }
+
+  std::string name_;
+  asio::io_context& io_;
+  std::int64_t start_ns_;
+  RelayLink<Sample> link_;
+  asio::steady_timer timer_;
+  Reader* reader_ = nullptr;
+  Writer* writer_ = nullptr;
+  std::atomic<bool> drain_posted_{false};
+  bool armed_ = false;
+  std::int64_t armed_ns_ = 0;
+  std::uint64_t generation_ = 0;
+  std::array<dds::Received<Sample>, 64> batch_;
+};
+
+using CommandDirection = Direction<ForceCommand, dds::CommandReader, dds::CommandWriter>;
+using StateDirection = Direction<SlaveState, dds::StateReader, dds::StateWriter>;
+
+// Steady clock and CLOCK_MONOTONIC must be one clock for the absolute timers.
+static_assert(std::chrono::steady_clock::is_steady);
+
+bool wait_for_slave(const dds::CommandWriter& commands, const dds::StateReader& states,
+                    const NetemOptions& options) {
+  const std::int64_t give_up_ns =
+      options.wait_for_slave_ms > 0
+          ? rt::monotonic_ns() + std::int64_t{options.wait_for_slave_ms} * 1'000'000
+          : 0;
+  while (!rt::stop_requested()) {
+    if (commands.wait_for_match(std::chrono::milliseconds(50)) &&
+        states.wait_for_match(std::chrono::milliseconds(50))) {
+      return true;
+    }
+    if (give_up_ns != 0 && rt::monotonic_ns() > give_up_ns) {
+      throw std::runtime_error("no slave matched on DDS domain " +
+                               std::to_string(options.slave_domain) + " within " +
+                               std::to_string(options.wait_for_slave_ms) + " ms");
+    }
+  }
+  return false;
+}
+
+int run(int argc, char** argv) {
+  NetemOptions options;
+  if (!options.parse(argc, argv)) return 0;
+  rt::install_stop_signals();
+  for (const std::string& warning : rt::apply_rt_options(options.rt)) {
+    std::cerr << "ffteleop-netem: warning: " << warning << "\n";
+  }
+  // Timer slack (50 µs by default for SCHED_OTHER) would delay every release.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+
+  asio::io_context io(1);
+  const std::int64_t start_ns = rt::monotonic_ns();
+  CommandDirection forward("forward", io, start_ns, schedule_of(options.impairments.forward),
+                           kForceCommandWireBytes);
+  StateDirection backward("backward", io, start_ns, schedule_of(options.impairments.backward),
+                          kSlaveStateWireBytes);
+  std::cerr << "ffteleop-netem: forward (commands, domain " << options.master_domain << " -> "
+            << options.slave_domain << "): '"
+            << (options.impairments.forward ? options.impairments.forward->text : "") << "'\n"
+            << "ffteleop-netem: backward (states, domain " << options.slave_domain << " -> "
+            << options.master_domain << "): '"
+            << (options.impairments.backward ? options.impairments.backward->text : "") << "'"
+            << std::endl;
+
+  // Slave side first; the master side once the slave has matched.
+  dds::Participant slave_side({options.slave_domain, options.dds_profiles,
+                               "ffteleop_participant_loopback", "ffteleop-netem-slave-side"});
+  dds::CommandWriter command_out(slave_side);
+  dds::StateReader state_in(slave_side, "ffteleop_netem_state_reader",
+                            [&backward] { backward.on_data_available(); });
+  if (!wait_for_slave(command_out, state_in, options)) return 0;
+  dds::Participant master_side({options.master_domain, options.dds_profiles,
+                                "ffteleop_participant_loopback", "ffteleop-netem-master-side"});
+  dds::StateWriter state_out(master_side);
+  dds::CommandReader command_in(master_side, "ffteleop_netem_command_reader",
+                                [&forward] { forward.on_data_available(); });
+  forward.connect(command_in, command_out);
+  backward.connect(state_in, state_out);
+  std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain
+            << "; forwarding" << std::endl;
+
+  auto print_stats = [&] {
+    std::cerr << "ffteleop-netem: " << forward.line() << "\nffteleop-netem: " << backward.line()
+              << std::endl;
+  };
+
+  asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
+  int stop_signal = 0;
+  std::function<void()> wait_signal = [&] {
+    signals.async_wait([&](const boost::system::error_code& ec, int signal) {
+      if (ec) return;
+      if (signal != SIGHUP) {
+        stop_signal = signal;
+        io.stop();
+        return;
+      }
+      if (options.config_path.empty()) {
+        std::cerr << "ffteleop-netem: SIGHUP: no --config to re-read" << std::endl;
+      } else {
+        try {
+          const RelayImpairments update = load_relay_config(options.config_path);
+          if (update.forward) forward.change(update.forward->schedule);
+          if (update.backward) backward.change(update.backward->schedule);
+          std::cerr << "ffteleop-netem: SIGHUP: new specs from " << options.config_path
+                    << (update.forward ? " forward '" + update.forward->text + "'" : "")
+                    << (update.backward ? " backward '" + update.backward->text + "'" : "")
+                    << std::endl;
+        } catch (const ConfigError& e) {  // keep forwarding with the old specs
+          std::cerr << "ffteleop-netem: SIGHUP: kept the running specs: " << e.what()
+                    << std::endl;
+        }
+      }
+      wait_signal();
+    });
+  };
+  wait_signal();
+  if (rt::stop_requested()) return 0;  // a signal before the signal_set took over
+
+  asio::steady_timer stats_timer(io);
+  std::function<void()> arm_stats = [&] {
+    if (options.stats_interval_s <= 0) return;
+    stats_timer.expires_after(std::chrono::milliseconds(
+        static_cast<std::int64_t>(options.stats_interval_s * 1000)));
+    stats_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      print_stats();
+      arm_stats();
+    });
+  };
+  arm_stats();
+  asio::steady_timer end_timer(io);
+  if (options.duration_s > 0) {
+    end_timer.expires_after(
+        std::chrono::milliseconds(static_cast<std::int64_t>(options.duration_s * 1000)));
+    end_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (!ec) io.stop();
+    });
+  }
+  forward.on_data_available();  // samples that came before the loop
+  backward.on_data_available();
+  io.run();
+
+  print_stats();
+  if (!options.stats_json_path.empty()) {
+    std::ofstream json(options.stats_json_path);
+    json << "{\"forward\": " << forward.json() << ", \"backward\": " << backward.json()
+         << ", \"stop_signal\": " << stop_signal << "}\n";
+    if (!json) {
+      std::cerr << "ffteleop-netem: cannot write " << options.stats_json_path << "\n";
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace ffteleop::netem
+
+int main(int argc, char** argv) {
+  try {
+    return ffteleop::netem::run(argc, argv);
+  } catch (const boost::program_options::error& e) {
+    std::cerr << "ffteleop-netem: " << e.what() << "\n";
+    return 2;
+  } catch (const ffteleop::ConfigError& e) {
+    std::cerr << "ffteleop-netem: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ffteleop-netem: " << e.what() << "\n";
+    return 1;
+  }
+}

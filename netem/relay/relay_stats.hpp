@@ -1,0 +1,19 @@
+// How ffteleop-netem reports a direction's statistics: one human line (every
+// few seconds and at exit) and a JSON object (--stats-json, for scripts).
+#pragma once
+
+#include <string>
+
+#include "netem/relay/relay_link.hpp"
+
+namespace ffteleop::netem {
+
+// "forward: 5000 in, 5000 out, 0 dropped, 0 duplicated, 0 reordered, 100 in
+//  flight | added p50 100.01 ms p99 100.05 ms max 100.3 ms | late p50 8 us ..."
+std::string stats_line(const std::string& direction, const RelayLinkStats& stats,
+                       std::size_t in_flight);
+
+// {"samples": ..., "added_delay_ms": {"p50": ...}, "release_error_us": {...}}
+std::string stats_json(const RelayLinkStats& stats, std::size_t in_flight);
+
+}  // namespace ffteleop::netem
