@@ -2,6 +2,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 
 add_library(ffteleop_lab
   figures.cpp
+  link_impairments.cpp
   live_report.cpp
   process_group.cpp
   recording_analysis.cpp
@@ -13,7 +14,8 @@ add_library(ffteleop_lab
   trace_csv.cpp
 )
 target_link_libraries(ffteleop_lab
-  PUBLIC ffteleop_core ffteleop_scenario_io ffteleop_cli ffteleop_record Boost::program_options
+  PUBLIC ffteleop_core ffteleop_scenario_io ffteleop_cli ffteleop_record ffteleop_netem_relay
+    Boost::program_options
     Boost::filesystem
   PRIVATE ffteleop_warnings)
 target_compile_definitions(ffteleop_lab PRIVATE FFTELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

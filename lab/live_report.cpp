@@ -68,6 +68,16 @@ std::string delay_row(const char* what, const std::optional<DelayStats>& d) {
   return buf;
 }
 
+// ffteleop-netem's own account (its --stats-json), quoted as it wrote it.
+std::string netem_stats_markdown(const std::string& path) {
+  std::ifstream in(path);
+  std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!json.empty() && (json.back() == '\n' || json.back() == ' ')) json.pop_back();
+  if (json.empty()) return "ffteleop-netem wrote no statistics (" + path + ").\n\n";
+  return "ffteleop-netem's statistics (added delay in ms, release lateness in µs):\n\n```json\n" +
+         json + "\n```\n\n";
+}
+
 Metrics& slot(ControllerMetrics& m, ControllerKind kind) {
   return kind == ControllerKind::kDirect         ? m.direct
          : kind == ControllerKind::kBackstepping ? m.backstepping
@@ -77,15 +87,25 @@ Metrics& slot(ControllerMetrics& m, ControllerKind kind) {
 }  // namespace
 
 std::string write_live_report(const std::string& out_dir, const Scenario& scenario,
+                              const std::optional<LinkImpairments>& link,
                               const std::vector<LiveRun>& runs, bool plot) {
   std::ostringstream md;
   md << "# ffteleop live run\n\n"
-     << "`ffteleop-master` and `ffteleop-slave` ran as separate processes on localhost over "
-        "Fast DDS (ffteleop "
-     << kVersion
-     << "), one controller after another. Each live "
-        "metric comes from the slave's recording by the same code as the offline simulator's; "
-        "t = 0 is the master's first command.\n\n";
+     << "`ffteleop-master`, "
+     << (link ? "`ffteleop-netem` " : "") << "and `ffteleop-slave` ran as separate processes on "
+     << "localhost over Fast DDS (ffteleop " << kVersion
+     << "), one controller after another. Each live metric comes from the slave's recording by "
+        "the same code as the offline simulator's; t = 0 is the master's first command.\n\n";
+  if (link) {
+    md << "Link: master and slave on separate DDS domains, every sample through "
+          "`ffteleop-netem`: forward (commands) `"
+       << link->forward.text << "`, backward (states) `" << link->backward.text
+       << "`. The offline column runs the same specs through the same impairment engine "
+          "(virtual time, seeded), so it sees the same kind of link, not the same draws.\n\n";
+  } else {
+    md << "Link: master and slave direct on one DDS domain, no added delay; the offline "
+          "column has zero delay too.\n\n";
+  }
   ControllerMetrics live_all, offline_all;
   std::vector<LabeledTrace> traces;
   std::ofstream jsonl(fs::path(out_dir) / "metrics.jsonl");
@@ -98,7 +118,8 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
     for (const std::string& w : a.warnings)
       std::cerr << "ffteleop run: " << name << ": " << w << "\n";
     if (!a.metrics) throw std::runtime_error(name + ": the slave recording has no trajectory");
-    const Metrics offline = Simulator(scenario, run.controller).run().metrics;
+    const Metrics offline =
+        Simulator(scenario, run.controller, offline_links(scenario, link)).run().metrics;
     slot(live_all, run.controller) = *a.metrics;
     slot(offline_all, run.controller) = offline;
     jsonl << metrics_to_json(run.controller, scenario.name + " (live)", *a.metrics) << "\n"
@@ -123,6 +144,7 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
        << delay_row("master → slave (command)", a.forward_delay)
        << delay_row("slave → master (state)", a.backward_delay)
        << delay_row("round trip (echoed command stamp)", a.round_trip) << "\n";
+    if (!run.netem_stats.empty()) md << netem_stats_markdown(run.netem_stats);
     if (a.slave_side) {
       const SideSummary& s = *a.slave_side;
       md << "Slave: " << s.samples_received << " commands received, rejected: ";

@@ -3,11 +3,13 @@
 // on the same scenario, the measured delays, safety events, and figures.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/control/controller.hpp"
 #include "common/scenario/scenario.hpp"
+#include "lab/link_impairments.hpp"
 
 namespace ffteleop {
 
@@ -15,10 +17,13 @@ struct LiveRun {
   ControllerKind controller = ControllerKind::kTuning;
   std::string slave_recording;
   std::string master_recording;
+  std::string netem_stats;  // ffteleop-netem's --stats-json; empty without netem
 };
 
 // Writes out_dir/report.md (and traces, figures, metrics.jsonl); returns its path.
+// The offline runs use `link` (nullopt: the scenario's constant delays).
 std::string write_live_report(const std::string& out_dir, const Scenario& scenario,
+                              const std::optional<LinkImpairments>& link,
                               const std::vector<LiveRun>& runs, bool plot);
 
 }  // namespace ffteleop

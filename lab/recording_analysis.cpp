@@ -223,7 +223,7 @@ std::vector<double> forward_delays_ms(const Recording& slave) {
   std::vector<double> out;
   out.reserve(slave.commands_received.size());
   for (const ReceivedCommandEntry& e : slave.commands_received) {
-    out.push_back(ns_to_ms(e.reception_stamp_ns - e.source_stamp_ns));
+    out.push_back(ns_to_ms(e.reception_stamp_ns - e.command.stamp_ns));
   }
   return out;
 }
@@ -232,7 +232,7 @@ std::vector<double> backward_delays_ms(const Recording& master) {
   std::vector<double> out;
   out.reserve(master.states_received.size());
   for (const ReceivedStateEntry& e : master.states_received) {
-    out.push_back(ns_to_ms(e.reception_stamp_ns - e.source_stamp_ns));
+    out.push_back(ns_to_ms(e.reception_stamp_ns - e.state.stamp_ns));
   }
   return out;
 }

@@ -64,9 +64,12 @@ struct DelayStats {
 // the samples at or below it, so every figure is a measured value.
 DelayStats delay_stats(std::vector<double> samples_ms);
 
-// Every received sample, accepted or not (the link carried it either way).
-std::vector<double> forward_delays_ms(const Recording& slave);    // reception − source stamp
-std::vector<double> backward_delays_ms(const Recording& master);  // reception − source stamp
+// Every received sample, accepted or not (the link carried it either way):
+// reception − the sample's own stamp_ns, set by its sender. End to end: a
+// relay in between (ffteleop-netem) rewrites the DDS source timestamp, not
+// stamp_ns.
+std::vector<double> forward_delays_ms(const Recording& slave);
+std::vector<double> backward_delays_ms(const Recording& master);
 // State reception − the command_stamp_ns it echoes (states echoing a command).
 std::vector<double> round_trip_ms(const Recording& master);
 

@@ -13,6 +13,7 @@
 #include "common/scenario/scenario_io.hpp"
 #include "common/sim/simulator.hpp"
 #include "lab/figures.hpp"
+#include "lab/link_impairments.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/report.hpp"
 #include "lab/trace_csv.hpp"
@@ -43,8 +44,9 @@ std::string trace_path_for(const std::string& path, ControllerKind kind, bool se
 }
 
 SimulationResult simulate(const Scenario& scenario, ControllerKind kind,
-                          const std::string& trace_path) {
-  Simulator simulator(scenario, kind);
+                          const std::string& trace_path,
+                          const std::optional<LinkImpairments>& link) {
+  Simulator simulator(scenario, kind, offline_links(scenario, link));
   if (trace_path.empty()) return simulator.run();
   TraceCsvWriter trace(trace_path);
   SimulationResult result = simulator.run(&trace);
@@ -78,7 +80,8 @@ void print_human(const Scenario& scenario, const SimulationResult& r) {
 // Runs A, B and C for one configuration into dir/<label>/ with traces and figures.
 ConfigurationResult run_configuration(const std::string& report_dir, std::string label,
                                       std::string rationale, const Scenario& scenario,
-                                      const Scenario& literal) {
+                                      const Scenario& literal,
+                                      const std::optional<LinkImpairments>& link) {
   ConfigurationResult c;
   c.label = std::move(label);
   c.rationale = std::move(rationale);
@@ -91,7 +94,7 @@ ConfigurationResult run_configuration(const std::string& report_dir, std::string
   for (ControllerKind kind : kAllControllers) {
     const std::string name(controller_name(kind));
     const std::string trace = (dir / ("trace-" + name + ".csv")).string();
-    const SimulationResult r = simulate(scenario, kind, trace);
+    const SimulationResult r = simulate(scenario, kind, trace, link);
     print_human(scenario, r);
     (kind == ControllerKind::kDirect         ? c.metrics.direct
      : kind == ControllerKind::kBackstepping ? c.metrics.backstepping
@@ -123,6 +126,7 @@ int run_sim_command(int argc, char** argv) {
   std::string plot_dir;
   std::string report_dir;
   bool json = false;
+  std::string netem_forward, netem_backward;
 
   po::options_description options(
       "Usage: ffteleop sim [options]\n\n"
@@ -137,7 +141,12 @@ int run_sim_command(int argc, char** argv) {
       "plot", po::value(&plot_dir), "write paper-style figures (PNG) into DIR")(
       "report", po::value(&report_dir),
       "write DIR/report.md: claim table, metrics and figures for the configured scenario "
-      "and paper-calibrated (runs all three controllers)");
+      "and paper-calibrated (runs all three controllers)")(
+      "netem-forward", po::value(&netem_forward),
+      "master -> slave through the netem engine with this spec or schedule (INTERFACES.md), "
+      "e.g. 'delay 100ms 10ms distribution normal loss 5%'; the other direction, if not "
+      "given, gets 'delay <its link delay>'")(
+      "netem-backward", po::value(&netem_backward), "slave -> master, the same way");
   scenario_options.add_to(options);
 
   po::variables_map vm;
@@ -154,6 +163,12 @@ int run_sim_command(int argc, char** argv) {
     return 0;
   }
   const std::vector<ControllerKind> controllers = parse_controllers(controller);
+  std::optional<LinkImpairments> link;
+  if (vm.count("netem-forward") || vm.count("netem-backward")) {
+    link = link_impairments(
+        scenario, vm.count("netem-forward") ? std::optional(netem_forward) : std::nullopt,
+        vm.count("netem-backward") ? std::optional(netem_backward) : std::nullopt);
+  }
 
   if (!report_dir.empty()) {
     if (controllers.size() != 3) {
@@ -166,7 +181,7 @@ int run_sim_command(int argc, char** argv) {
         scenario.name == "paper"
             ? "The paper's parameters as stated, in SI units, with REFERENCE.md §7's decisions."
             : "The scenario as configured on the command line.",
-        scenario, literal));
+        scenario, literal, link));
     if (scenario.name != "paper-calibrated") {
       configurations.push_back(run_configuration(
           report_dir, "paper-calibrated",
@@ -174,7 +189,7 @@ int run_sim_command(int argc, char** argv) {
           "(1e4), all else literal, so that the networks adapt within the run and act as a "
           "fast high-gain compensator. It is the closest picture a ≈340-run search found; it "
           "is *not* the paper's stated parameters.",
-          preset_scenario("paper-calibrated"), literal));
+          preset_scenario("paper-calibrated"), literal, link));
     }
     write_report(report_dir, configurations, joined_command_line(argc, argv));
     std::cout << "\n"
@@ -195,7 +210,7 @@ int run_sim_command(int argc, char** argv) {
       path = (fs::path(plot_trace_dir) / ("trace-" + std::string(controller_name(kind)) + ".csv"))
                  .string();
     }
-    const SimulationResult r = simulate(scenario, kind, path);
+    const SimulationResult r = simulate(scenario, kind, path, link);
     if (json) {
       std::cout << metrics_to_json(kind, scenario.name, r.metrics) << "\n";
     } else {

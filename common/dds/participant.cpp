@@ -11,6 +11,8 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <system_error>
 
 #include "common/dds/participant_core.hpp"
@@ -53,7 +55,13 @@ bool udp_port_free_on_loopback(std::uint32_t port) {
 // id whose two unicast ports (discovery and user data) are free now, as newer
 // Fast DDS versions do. A race with another process starting at the same
 // moment is harmless: Fast DDS then moves to the next free port itself.
-// -1 (Fast DDS's choice) when none in range is free.
+// Fast DDS also refuses an id that a participant of this process holds on any
+// domain ("RTPSParticipant with the same ID already exists"), so ids this
+// process holds are skipped too (ffteleop-netem has one participant on each
+// of two domains). -1 (Fast DDS's choice) when none in range is free.
+std::mutex held_ids_mutex;
+std::set<std::int32_t> held_ids;  // by live participants of this process
+
 std::int32_t lowest_free_participant_id(const fdds::DomainParticipantQos& qos, int domain_id) {
   std::uint32_t range = 4;  // Fast DDS's default maxInitialPeersRange
   for (const auto& transport : qos.transport().user_transports) {
@@ -65,7 +73,9 @@ std::int32_t lowest_free_participant_id(const fdds::DomainParticipantQos& qos, i
   }
   const auto& port = qos.wire_protocol().port;
   const auto domain = static_cast<std::uint32_t>(domain_id);
+  std::lock_guard lock(held_ids_mutex);
   for (std::uint32_t id = 0; id < range; ++id) {
+    if (held_ids.count(static_cast<std::int32_t>(id)) != 0) continue;
     const std::uint32_t base =
         port.portBase + port.domainIDGain * domain + port.participantIDGain * id;
     if (udp_port_free_on_loopback(base + port.offsetd1) &&
@@ -100,6 +110,8 @@ ParticipantCore::~ParticipantCore() {
   // core; what is left is ours.
   participant->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  std::lock_guard lock(held_ids_mutex);
+  held_ids.erase(participant_id);
 }
 
 }  // namespace detail
@@ -138,6 +150,11 @@ Participant::Participant(const ParticipantOptions& options)
 
   core_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id),
                                                    qos, nullptr, fdds::StatusMask::none());
+  if (core_->participant != nullptr) {
+    core_->participant_id = core_->participant->get_qos().wire_protocol().participant_id;
+    std::lock_guard lock(held_ids_mutex);
+    held_ids.insert(core_->participant_id);
+  }
   if (core_->participant == nullptr) {
     throw DdsError(where(file) + ": participant profile '" + options.participant_profile +
                    "' refused by Fast DDS on domain " + std::to_string(options.domain_id) +

@@ -5,6 +5,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <cstdint>
 #include <string>
 
 namespace ffteleop::dds::detail {
@@ -23,6 +24,7 @@ struct ParticipantCore {
 
   std::string profiles_file;
   int domain_id = 0;
+  std::int32_t participant_id = -1;  // RTPS participant id, held in this process
   eprosima::fastdds::dds::DomainParticipant* participant = nullptr;
   eprosima::fastdds::dds::Publisher* publisher = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber = nullptr;

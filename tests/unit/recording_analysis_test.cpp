@@ -423,3 +423,25 @@ TEST_F(Report, BadInputIsAnError) {
 
 }  // namespace
 }  // namespace ffteleop
+
+namespace ffteleop {
+namespace {
+
+TEST(RecordingAnalysis, DelaysAreEndToEndThroughARelayThatRewritesTheDdsSourceStamp) {
+  // ffteleop-netem writes each sample anew: the DDS source timestamp is the
+  // relay's write time, 1 ms before reception; the delay counts from stamp_ns.
+  SyntheticRun run;
+  for (ReceivedCommandEntry& e : run.slave.commands_received) {
+    e.source_stamp_ns = e.reception_stamp_ns - kMs;
+  }
+  for (ReceivedStateEntry& e : run.master.states_received) {
+    e.source_stamp_ns = e.reception_stamp_ns - kMs;
+  }
+  const RunAnalysis a = analyze_run({&run.master, &run.slave});
+  ASSERT_TRUE(a.forward_delay && a.backward_delay);
+  EXPECT_EQ(a.forward_delay->p50_ms, 104.0);
+  EXPECT_EQ(a.backward_delay->p50_ms, 51.0);
+}
+
+}  // namespace
+}  // namespace ffteleop
