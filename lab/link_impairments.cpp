@@ -15,12 +15,11 @@ std::string constant_delay_spec(double delay_s) {
 LinkImpairments link_impairments(const Scenario& scenario,
                                  const std::optional<std::string>& forward,
                                  const std::optional<std::string>& backward) {
-  return {netem::parse_direction(
-              forward.value_or(constant_delay_spec(scenario.link.forward_delay_s)),
-              "--netem-forward"),
-          netem::parse_direction(
-              backward.value_or(constant_delay_spec(scenario.link.backward_delay_s)),
-              "--netem-backward")};
+  return {
+      netem::parse_direction(forward.value_or(constant_delay_spec(scenario.link.forward_delay_s)),
+                             "--netem-forward"),
+      netem::parse_direction(backward.value_or(constant_delay_spec(scenario.link.backward_delay_s)),
+                             "--netem-backward")};
 }
 
 SimulationLinks offline_links(const Scenario& scenario,

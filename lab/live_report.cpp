@@ -86,13 +86,13 @@ Metrics& slot(ControllerMetrics& m, ControllerKind kind) {
 
 }  // namespace
 
-std::string write_live_report(const std::string& out_dir, const Scenario& scenario,
-                              const std::optional<LinkImpairments>& link,
-                              const std::vector<LiveRun>& runs, bool plot) {
+LiveReport write_live_report(const std::string& out_dir, const Scenario& scenario,
+                             const std::optional<LinkImpairments>& link,
+                             const std::vector<LiveRun>& runs, bool plot) {
   std::ostringstream md;
   md << "# ffteleop live run\n\n"
-     << "`ffteleop-master`, "
-     << (link ? "`ffteleop-netem` " : "") << "and `ffteleop-slave` ran as separate processes on "
+     << "`ffteleop-master`, " << (link ? "`ffteleop-netem` " : "")
+     << "and `ffteleop-slave` ran as separate processes on "
      << "localhost over Fast DDS (ffteleop " << kVersion
      << "), one controller after another. Each live metric comes from the slave's recording by "
         "the same code as the offline simulator's; t = 0 is the master's first command.\n\n";
@@ -157,13 +157,15 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
          << read_stop_name(s.stop) << ", " << s.dropped << " dropped.\n\n";
     }
   }
+  LiveReport report;
   if (runs.size() == 3) {
     std::vector<ConfigurationResult> columns(2);
     columns[0].label = scenario.name + " offline";
     columns[0].metrics = offline_all;
     columns[1].label = scenario.name + " live";
     columns[1].metrics = live_all;
-    md << "## The paper's claims, offline and live\n\n" << claim_table_markdown(columns) << "\n";
+    report.claim_table = claim_table_markdown(columns);
+    md << "## The paper's claims, offline and live\n\n" << report.claim_table << "\n";
   }
   if (plot && !traces.empty()) {
     const fs::path fig_dir = fs::path(out_dir) / "figures";
@@ -174,11 +176,11 @@ std::string write_live_report(const std::string& out_dir, const Scenario& scenar
          << fs::path(f).filename().string() << ")\n\n";
     }
   }
-  const std::string path = (fs::path(out_dir) / "report.md").string();
-  std::ofstream out(path);
+  report.path = (fs::path(out_dir) / "report.md").string();
+  std::ofstream out(report.path);
   out << md.str();
-  if (!out) throw std::runtime_error(path + ": cannot write the report");
-  return path;
+  if (!out) throw std::runtime_error(report.path + ": cannot write the report");
+  return report;
 }
 
 }  // namespace ffteleop

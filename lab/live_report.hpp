@@ -20,10 +20,15 @@ struct LiveRun {
   std::string netem_stats;  // ffteleop-netem's --stats-json; empty without netem
 };
 
-// Writes out_dir/report.md (and traces, figures, metrics.jsonl); returns its path.
+struct LiveReport {
+  std::string path;         // out_dir/report.md
+  std::string claim_table;  // offline and live side by side (markdown); empty unless all three
+};
+
+// Writes out_dir/report.md (and traces, figures, metrics.jsonl).
 // The offline runs use `link` (nullopt: the scenario's constant delays).
-std::string write_live_report(const std::string& out_dir, const Scenario& scenario,
-                              const std::optional<LinkImpairments>& link,
-                              const std::vector<LiveRun>& runs, bool plot);
+LiveReport write_live_report(const std::string& out_dir, const Scenario& scenario,
+                             const std::optional<LinkImpairments>& link,
+                             const std::vector<LiveRun>& runs, bool plot);
 
 }  // namespace ffteleop

@@ -60,10 +60,9 @@ LiveRun run_one(const RunSettings& settings, const Scenario& scenario, Controlle
   const double forward_delay_s = settings.link ? worst_forward_delay_s(*settings.link) : 0.0;
   const double master_duration_s = scenario.simulation.duration_s + forward_delay_s + 0.5;
 
-  std::vector<std::string> slave_args = {"--controller", name,
-                                         "--record",     run.slave_recording,
-                                         "--config",     config,
-                                         "--domain",     std::to_string(slave_domain)};
+  std::vector<std::string> slave_args = {
+      "--controller", name,   "--record", run.slave_recording,
+      "--config",     config, "--domain", std::to_string(slave_domain)};
   std::vector<std::string> master_args = {
       "--record", run.master_recording,          "--config",   config,
       "--domain", std::to_string(master_domain), "--duration", std::to_string(master_duration_s)};
@@ -76,8 +75,8 @@ LiveRun run_one(const RunSettings& settings, const Scenario& scenario, Controlle
     run.netem_stats = (dir / "netem.json").string();
     std::cout << "live " << name << ": slave (domain " << slave_domain << ") <- netem [forward '"
               << settings.link->forward.text << "', backward '" << settings.link->backward.text
-              << "'] -> master (domain " << master_domain << "), "
-              << scenario.simulation.duration_s << " s ..." << std::endl;
+              << "'] -> master (domain " << master_domain << "), " << scenario.simulation.duration_s
+              << " s ..." << std::endl;
   } else {
     std::cout << "live " << name << ": slave and master direct on DDS domain " << master_domain
               << ", " << scenario.simulation.duration_s << " s ..." << std::endl;
@@ -85,13 +84,14 @@ LiveRun run_one(const RunSettings& settings, const Scenario& scenario, Controlle
   group.start(
       {"slave", sibling_executable("ffteleop-slave"), slave_args, (dir / "slave.log").string()});
   if (settings.link) {
-    std::vector<std::string> netem_args = {"--master-domain", std::to_string(master_domain),
-                                           "--slave-domain",  std::to_string(slave_domain),
-                                           "--forward",       settings.link->forward.text,
-                                           "--backward",      settings.link->backward.text,
-                                           "--stats-json",    run.netem_stats,
+    std::vector<std::string> netem_args = {"--master-domain",    std::to_string(master_domain),
+                                           "--slave-domain",     std::to_string(slave_domain),
+                                           "--forward",          settings.link->forward.text,
+                                           "--backward",         settings.link->backward.text,
+                                           "--stats-json",       run.netem_stats,
                                            "--stats-interval-s", "10"};
-    if (settings.rt) netem_args.push_back("--rt");
+    // Above master and slave (80): a release must not wait behind their loops.
+    if (settings.rt) netem_args.insert(netem_args.end(), {"--rt", "--rt-priority", "90"});
     group.start(
         {"netem", sibling_executable("ffteleop-netem"), netem_args, (dir / "netem.log").string()});
   }
@@ -192,9 +192,10 @@ int run_run_command(int argc, char** argv) {
   for (ControllerKind kind : settings.controllers) {
     runs.push_back(run_one(settings, scenario, kind, group));
   }
-  const std::string report =
+  const LiveReport report =
       write_live_report(settings.out_dir, scenario, settings.link, runs, plot);
-  std::cout << "report: " << report << "\n";
+  if (!report.claim_table.empty()) std::cout << "\n" << report.claim_table << "\n";
+  std::cout << "report: " << report.path << "\n";
   return 0;
 }
 

@@ -145,8 +145,8 @@ int run_sim_command(int argc, char** argv) {
       "netem-forward", po::value(&netem_forward),
       "master -> slave through the netem engine with this spec or schedule (INTERFACES.md), "
       "e.g. 'delay 100ms 10ms distribution normal loss 5%'; the other direction, if not "
-      "given, gets 'delay <its link delay>'")(
-      "netem-backward", po::value(&netem_backward), "slave -> master, the same way");
+      "given, gets 'delay <its link delay>'")("netem-backward", po::value(&netem_backward),
+                                              "slave -> master, the same way");
   scenario_options.add_to(options);
 
   po::variables_map vm;

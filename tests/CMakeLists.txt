@@ -50,3 +50,12 @@ ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.
 
 # The netem impairment engine (pure): grammar, distributions, loss models.
 add_subdirectory(netem)
+
+# Live through ffteleop-netem: master, netem and slave as three processes.
+add_executable(live_netem_test integration/live_netem_test.cpp)
+target_link_libraries(live_netem_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(live_netem_test PRIVATE
+  FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
+  FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
+add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
+gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)

@@ -275,8 +275,10 @@ bool StateWriter::wait_for_match(std::chrono::milliseconds timeout) const {
 }
 
 CommandReader::CommandReader(Participant& participant, const std::string& profile,
-                           DataAvailable on_data)
-    : impl_(new Impl{{participant.core(), participant.core()->command_topic, profile, std::move(on_data)}, {}}) {}
+                             DataAvailable on_data)
+    : impl_(new Impl{
+          {participant.core(), participant.core()->command_topic, profile, std::move(on_data)},
+          {}}) {}
 CommandReader::~CommandReader() = default;
 std::size_t CommandReader::take(std::span<Received<ForceCommand>> out) {
   return impl_->base.take<ForceCommand>(impl_->wire, out);
@@ -287,8 +289,10 @@ bool CommandReader::wait_for_match(std::chrono::milliseconds timeout) const {
 }
 
 StateReader::StateReader(Participant& participant, const std::string& profile,
-                           DataAvailable on_data)
-    : impl_(new Impl{{participant.core(), participant.core()->state_topic, profile, std::move(on_data)}, {}}) {}
+                         DataAvailable on_data)
+    : impl_(new Impl{
+          {participant.core(), participant.core()->state_topic, profile, std::move(on_data)}, {}}) {
+}
 StateReader::~StateReader() = default;
 std::size_t StateReader::take(std::span<Received<SlaveState>> out) {
   return impl_->base.take<SlaveState>(impl_->wire, out);

@@ -1,11 +1,11 @@
 // Internal to ffteleop_dds: the Fast DDS entities behind a Participant.
 #pragma once
 
+#include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <cstdint>
 #include <string>
 
 namespace ffteleop::dds::detail {

@@ -244,8 +244,8 @@ void read_text_format_file(const std::string& path, pb::Message& message) {
   FirstErrorCollector errors;
   parser.RecordErrorsTo(&errors);
   if (!parser.ParseFromString(text, &message)) {
-    throw ConfigError(located(path, errors.location(),
-                              errors.message().value_or("not valid text format")));
+    throw ConfigError(
+        located(path, errors.location(), errors.message().value_or("not valid text format")));
   }
 }
 

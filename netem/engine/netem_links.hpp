@@ -23,8 +23,8 @@ inline SimulationLinks netem_links(const Schedule& forward, const Schedule& back
   SimulationLinks links;
   links.forward = std::make_unique<NetemChannel<ForceCommand>>(ImpairmentEngine(forward),
                                                                kForceCommandWireBytes);
-  links.backward = std::make_unique<NetemChannel<SlaveState>>(ImpairmentEngine(backward),
-                                                              kSlaveStateWireBytes);
+  links.backward =
+      std::make_unique<NetemChannel<SlaveState>>(ImpairmentEngine(backward), kSlaveStateWireBytes);
   return links;
 }
 

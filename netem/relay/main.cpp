@@ -70,13 +70,13 @@ struct NetemOptions {
         "config", po::value(&config_path),
         "netem config (idl/netem.proto, text format): forward/backward; re-read on SIGHUP")(
         "master-domain", po::value(&master_domain)->default_value(master_domain),
-        "DDS domain of the master side")(
-        "slave-domain", po::value(&slave_domain)->default_value(slave_domain),
-        "DDS domain of the slave side")("dds-profiles", po::value(&dds_profiles),
-                                        "Fast DDS XML profiles file")(
+        "DDS domain of the master side")("slave-domain",
+                                         po::value(&slave_domain)->default_value(slave_domain),
+                                         "DDS domain of the slave side")(
+        "dds-profiles", po::value(&dds_profiles), "Fast DDS XML profiles file")(
         "stats-interval-s", po::value(&stats_interval_s)->default_value(stats_interval_s),
-        "print statistics this often (0: only at exit)")(
-        "stats-json", po::value(&stats_json_path), "write the final statistics as JSON here")(
+        "print statistics this often (0: only at exit)")("stats-json", po::value(&stats_json_path),
+                                                         "write the final statistics as JSON here")(
         "duration", po::value(&duration_s)->default_value(duration_s),
         "stop after this many seconds of forwarding (0: until SIGINT/SIGTERM)")(
         "wait-for-slave-ms", po::value(&wait_for_slave_ms)->default_value(wait_for_slave_ms),
@@ -109,8 +109,8 @@ Schedule schedule_of(const std::optional<DirectionImpairment>& d) {
 template <typename Sample, typename Reader, typename Writer>
 class Direction {
  public:
-  Direction(std::string name, asio::io_context& io, std::int64_t start_ns,
-            const Schedule& schedule, std::size_t wire_bytes)
+  Direction(std::string name, asio::io_context& io, std::int64_t start_ns, const Schedule& schedule,
+            std::size_t wire_bytes)
       : name_(std::move(name)),
         io_(io),
         start_ns_(start_ns),
@@ -243,8 +243,8 @@ int run(int argc, char** argv) {
                                 [&forward] { forward.on_data_available(); });
   forward.connect(command_in, command_out);
   backward.connect(state_in, state_out);
-  std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain
-            << "; forwarding" << std::endl;
+  std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain << "; forwarding"
+            << std::endl;
 
   auto print_stats = [&] {
     std::cerr << "ffteleop-netem: " << forward.line() << "\nffteleop-netem: " << backward.line()
@@ -273,8 +273,7 @@ int run(int argc, char** argv) {
                     << (update.backward ? " backward '" + update.backward->text + "'" : "")
                     << std::endl;
         } catch (const ConfigError& e) {  // keep forwarding with the old specs
-          std::cerr << "ffteleop-netem: SIGHUP: kept the running specs: " << e.what()
-                    << std::endl;
+          std::cerr << "ffteleop-netem: SIGHUP: kept the running specs: " << e.what() << std::endl;
         }
       }
       wait_signal();
@@ -286,8 +285,8 @@ int run(int argc, char** argv) {
   asio::steady_timer stats_timer(io);
   std::function<void()> arm_stats = [&] {
     if (options.stats_interval_s <= 0) return;
-    stats_timer.expires_after(std::chrono::milliseconds(
-        static_cast<std::int64_t>(options.stats_interval_s * 1000)));
+    stats_timer.expires_after(
+        std::chrono::milliseconds(static_cast<std::int64_t>(options.stats_interval_s * 1000)));
     stats_timer.async_wait([&](const boost::system::error_code& ec) {
       if (ec) return;
       print_stats();

@@ -59,11 +59,11 @@ std::string stats_json(const RelayLinkStats& s, std::size_t in_flight) {
          ", \"duplicated\": " + count(s.engine.duplicated) +
          ", \"reordered\": " + count(s.engine.reordered) +
          ", \"write_failures\": " + count(s.write_failures) +
-         ", \"in_flight\": " + count(in_flight) +
-         ", \"max_in_flight\": " + count(s.max_in_flight) + ", \"added_delay_ms\": {\"p50\": " +
-         added.p50 + ", \"p99\": " + added.p99 + ", \"max\": " + added.max +
-         ", \"mean\": " + added.mean + "}, \"release_error_us\": {\"p50\": " + late.p50 +
-         ", \"p99\": " + late.p99 + ", \"max\": " + late.max + ", \"mean\": " + late.mean +
+         ", \"in_flight\": " + count(in_flight) + ", \"max_in_flight\": " + count(s.max_in_flight) +
+         ", \"added_delay_ms\": {\"p50\": " + added.p50 + ", \"p99\": " + added.p99 +
+         ", \"max\": " + added.max + ", \"mean\": " + added.mean +
+         "}, \"release_error_us\": {\"p50\": " + late.p50 + ", \"p99\": " + late.p99 +
+         ", \"max\": " + late.max + ", \"mean\": " + late.mean +
          ", \"count\": " + count(s.release_error.count()) + "}}";
 }
 

@@ -42,6 +42,12 @@ int main(int argc, char** argv) {
         transport_ms.push_back(it->second +
                                static_cast<double>(s.reception_stamp_ns - s.state.stamp_ns) * 1e-6);
       }
+      const DelayStats forward = delay_stats(forward_delays_ms(slave));
+      const DelayStats backward = delay_stats(backward_delays_ms(master));
+      std::printf("forward count=%zu p50_us=%.1f p99_us=%.1f max_us=%.1f\n", forward.count,
+                  forward.p50_ms * 1e3, forward.p99_ms * 1e3, forward.max_ms * 1e3);
+      std::printf("backward count=%zu p50_us=%.1f p99_us=%.1f max_us=%.1f\n", backward.count,
+                  backward.p50_ms * 1e3, backward.p99_ms * 1e3, backward.max_ms * 1e3);
       const DelayStats t = delay_stats(transport_ms);
       std::printf("transport_rtt count=%zu p50_us=%.1f p99_us=%.1f max_us=%.1f\n", t.count,
                   t.p50_ms * 1e3, t.p99_ms * 1e3, t.max_ms * 1e3);
