@@ -25,6 +25,7 @@ bool MasterOptions::parse(int argc, char** argv) {
   live.add_to(options, "master.rec");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-master", vm)) return false;
+  live.validate();
   scenario = scenario_options.resolve();
   if (!vm.count("duration")) {
     duration_s = scenario.simulation.duration_s + scenario.link.forward_delay_s + 0.5;

@@ -23,6 +23,7 @@ bool SlaveOptions::parse(int argc, char** argv) {
   live.add_to(options, "slave.rec");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-slave", vm)) return false;
+  live.validate();
   const auto kind = parse_controller_name(controller_text);
   if (!kind) {
     throw po::error("--controller " + controller_text +

@@ -14,12 +14,18 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "dds-profiles", po::value(&dds_profiles),
       "Fast DDS XML profiles file (default: deploy/dds/ffteleop_profiles.xml)")(
       "record", po::value(&record_path)->default_value(record_path),
-      "recording file (length-delimited protobuf); empty: none")(
+      "recording file (length-delimited protobuf); every sample, step and event goes there")(
       "rt", po::bool_switch(&rt.enabled),
       "SCHED_FIFO + mlockall (warns and goes on if not permitted)")(
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
       "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
                                        "pin to this CPU (-1: no pinning)");
+}
+
+void LiveOptions::validate() const {
+  if (record_path.empty()) {
+    throw po::error("--record: expected a file name (the recording is how a run is checked)");
+  }
 }
 
 bool parse_command_line(int argc, char** argv, const po::options_description& options,

@@ -11,11 +11,13 @@ namespace ffteleop {
 struct LiveOptions {
   int domain_id = 0;
   std::string dds_profiles;  // empty: the installed/source default
-  std::string record_path;   // empty: no recording
+  std::string record_path;   // never empty (validate())
   rt::RtOptions rt;
 
   void add_to(boost::program_options::options_description& options,
               const std::string& default_record);
+  // Throws boost::program_options::error on a value add_to() cannot check.
+  void validate() const;
 };
 
 // Parses argv into vm with the given options; prints help and returns false
