@@ -122,12 +122,16 @@ TEST_F(LiveNetemTest, PaperScenarioThroughNetemMatchesTheOfflineSimulatorWithThe
         Simulator(scenario_, *parse_controller_name(controller), offline_links(scenario_, link))
             .run()
             .metrics;
-    // The zero-delay test's tolerances (live_test.cpp): the delay adds no
-    // error of its own, as netem releases within a fraction of a period.
+    // The zero-delay test's tolerances (live_test.cpp), but for the impact
+    // force: with a 0.2 s round trip it depends on sub-millisecond timing.
+    // Live, each hop adds ~0.2 ms of transport and up to a period of loop
+    // phase; offline, 'delay 100500us' each way instead of 100ms already moves
+    // B's and C's impact force from 10.65 to 10.26 mN (-3.7 %), and a CI run
+    // measured C at -5.5 %. 10 %.
     expect_near("rise_time_s", live.rise_time_s, offline.rise_time_s, 0.10);
     expect_near("puncture_overshoot_mps", live.puncture_overshoot_mps,
                 offline.puncture_overshoot_mps, 0.05);
-    expect_near("impact_force_n", live.impact_force_n, offline.impact_force_n, 0.05);
+    expect_near("impact_force_n", live.impact_force_n, offline.impact_force_n, 0.10);
     expect_near("peak_contact_force_n", live.peak_contact_force_n, offline.peak_contact_force_n,
                 0.05);
     expect_near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.25);
