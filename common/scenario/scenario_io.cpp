@@ -150,6 +150,23 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
+// Parses the file at `path` into `message` (recording where each field was
+// set, if `locations`); throws ConfigError at the first error, its message
+// passed through `explain`.
+template <typename Explain>
+void parse_text_format_file(const std::string& path, pb::Message& message,
+                            pb::TextFormat::ParseInfoTree* locations, Explain&& explain) {
+  const std::string text = read_file(path);
+  pb::TextFormat::Parser parser;
+  FirstErrorCollector errors;
+  parser.RecordErrorsTo(&errors);
+  if (locations != nullptr) parser.WriteLocationsTo(locations);
+  if (!parser.ParseFromString(text, &message)) {
+    throw ConfigError(located(path, errors.location(),
+                              explain(errors.message().value_or("not valid text format"))));
+  }
+}
+
 // Where the file sets the first of `paths` that it sets at all.
 std::optional<Location> find_location(const pb::TextFormat::ParseInfoTree& tree,
                                       const std::vector<std::string>& paths) {
@@ -239,29 +256,13 @@ Scenario preset_scenario(std::string_view name) {
 std::vector<std::string> preset_names() { return {"paper", "paper-calibrated"}; }
 
 void read_text_format_file(const std::string& path, pb::Message& message) {
-  const std::string text = read_file(path);
-  pb::TextFormat::Parser parser;
-  FirstErrorCollector errors;
-  parser.RecordErrorsTo(&errors);
-  if (!parser.ParseFromString(text, &message)) {
-    throw ConfigError(
-        located(path, errors.location(), errors.message().value_or("not valid text format")));
-  }
+  parse_text_format_file(path, message, nullptr, [](const std::string& m) { return m; });
 }
 
 Scenario load_scenario_file(const std::string& path, const Scenario& base) {
-  const std::string text = read_file(path);
-  pb::TextFormat::Parser parser;
-  FirstErrorCollector errors;
   pb::TextFormat::ParseInfoTree locations;
-  parser.RecordErrorsTo(&errors);
-  parser.WriteLocationsTo(&locations);
   config::Scenario proto;
-  if (!parser.ParseFromString(text, &proto)) {
-    throw ConfigError(
-        located(path, errors.location(),
-                with_field_suggestion(errors.message().value_or("not valid text format"))));
-  }
+  parse_text_format_file(path, proto, &locations, with_field_suggestion);
   Scenario s = from_proto(proto, base);
   if (const auto problem = scenario_schema::find_problem(s)) {
     throw ConfigError(located(path, find_location(locations, problem->paths), problem->message));

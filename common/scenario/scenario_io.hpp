@@ -42,7 +42,7 @@ Scenario load_scenario_file(const std::string& path, const Scenario& base);
 
 // Parses the text-format file at `path` (at most 1 MiB) into `message`, for
 // the other configuration files (netem's, experiments'). Throws ConfigError
-// "<path>:<line>:<column>: <reason>" with unknown fields' closest names.
+// "<path>:<line>:<column>: <reason>".
 void read_text_format_file(const std::string& path, google::protobuf::Message& message);
 
 // Applies one "PATH=VALUE" (PATH as to_text() prints it, e.g.

@@ -12,6 +12,9 @@
 
 namespace ffteleop::netem {
 
+// What next_release_ns() returns when nothing waits.
+inline constexpr std::int64_t kNoRelease = std::numeric_limits<std::int64_t>::max();
+
 template <typename Sample>
 struct QueuedCopy {
   std::int64_t release_ns = 0;
@@ -22,8 +25,6 @@ struct QueuedCopy {
 template <typename Sample>
 class ReleaseQueue {
  public:
-  static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
-
   // Sized up front for `expected_in_flight` copies; it grows if needed.
   explicit ReleaseQueue(std::size_t expected_in_flight = 1024) {
     heap_.reserve(expected_in_flight);
@@ -34,8 +35,10 @@ class ReleaseQueue {
     std::push_heap(heap_.begin(), heap_.end(), LeavesLater{});
   }
 
-  // The earliest release instant, kNever when empty.
-  std::int64_t next_release_ns() const { return heap_.empty() ? kNever : heap_.front().release_ns; }
+  // The earliest release instant, kNoRelease when empty.
+  std::int64_t next_release_ns() const {
+    return heap_.empty() ? kNoRelease : heap_.front().release_ns;
+  }
 
   // Calls `release(QueuedCopy&&)` for every copy due at `now_ns`, in release
   // order; returns how many.

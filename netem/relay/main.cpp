@@ -153,7 +153,7 @@ class Direction {
   void release() {
     link_.release_due(now_ns(), [this](const Sample& s) { return writer_->write(s); });
     const std::int64_t next = link_.next_release_ns();
-    if (next == ReleaseQueue<int>::kNever || (armed_ && armed_ns_ <= next)) return;
+    if (next == kNoRelease || (armed_ && armed_ns_ <= next)) return;
     armed_ = true;
     armed_ns_ = next;
     const std::uint64_t generation = ++generation_;

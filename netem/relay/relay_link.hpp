@@ -47,7 +47,7 @@ class RelayLink {
     if (queue_.size() > stats_.max_in_flight) stats_.max_in_flight = queue_.size();
   }
 
-  // ReleaseQueue<...>::kNever when nothing waits.
+  // kNoRelease when nothing waits.
   std::int64_t next_release_ns() const { return queue_.next_release_ns(); }
 
   // Calls `write(const Sample&) -> bool` for every copy due at `now_ns` (the
