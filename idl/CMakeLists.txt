@@ -1,9 +1,10 @@
-# Protobuf messages: scenario configuration (and, later, recordings and
-# experiments). To add a message file, append it to FFTELEOP_PROTOS.
+# Protobuf messages: scenario configuration, recordings, netem's config and
+# experiments. To add a message file, append it to FFTELEOP_PROTOS.
 set(FFTELEOP_PROTOS
   scenario.proto
   recording.proto
   netem.proto
+  experiment.proto
 )
 
 # Generated into <build>/generated/idl so that code includes "idl/<name>.pb.h";

@@ -12,6 +12,7 @@
 #include "common/sim/simulator.hpp"
 #include "ffteleop/version.hpp"
 #include "lab/figures.hpp"
+#include "lab/html_report.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/recording_analysis.hpp"
 #include "lab/report.hpp"
@@ -179,7 +180,9 @@ LiveReport write_live_report(const std::string& out_dir, const Scenario& scenari
   report.path = (fs::path(out_dir) / "report.md").string();
   std::ofstream out(report.path);
   out << md.str();
+  out.close();
   if (!out) throw std::runtime_error(report.path + ": cannot write the report");
+  report.html_path = write_html_report(report.path);
   return report;
 }
 

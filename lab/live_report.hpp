@@ -22,10 +22,11 @@ struct LiveRun {
 
 struct LiveReport {
   std::string path;         // out_dir/report.md
+  std::string html_path;    // out_dir/report.html (lab/html_report.hpp)
   std::string claim_table;  // offline and live side by side (markdown); empty unless all three
 };
 
-// Writes out_dir/report.md (and traces, figures, metrics.jsonl).
+// Writes out_dir/report.md and report.html (and traces, figures, metrics.jsonl).
 // The offline runs use `link` (nullopt: the scenario's constant delays).
 LiveReport write_live_report(const std::string& out_dir, const Scenario& scenario,
                              const std::optional<LinkImpairments>& link,

@@ -11,6 +11,7 @@
 #include "lab/report_command.hpp"
 #include "lab/run_command.hpp"
 #include "lab/sim_command.hpp"
+#include "lab/sweep_command.hpp"
 
 namespace {
 
@@ -22,7 +23,9 @@ constexpr const char* kUsage =
     "           the reproduction report (claims, metrics, figures)\n"
     "  run      the live experiment on localhost: ffteleop-slave and ffteleop-master as\n"
     "           separate processes over Fast DDS, then the live report\n"
-    "  report   recordings of live runs -> trace CSV, metrics, delay statistics, figures\n"
+    "  sweep    an experiment file's points (delay, jitter, loss, any parameter) offline\n"
+    "           in parallel or live; resumable; CSV, JSON Lines, summary figures, report\n"
+    "  report   recordings of live runs, or a sweep folder -> report.md and report.html\n"
     "\n"
     "Run 'ffteleop <command> --help' for a command's options.\n"
     "Options: --help, --version\n";
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "sim") return ffteleop::run_sim_command(argc - 1, argv + 1);
     if (command == "run") return ffteleop::run_run_command(argc - 1, argv + 1);
+    if (command == "sweep") return ffteleop::run_sweep_command(argc - 1, argv + 1);
     if (command == "report") return ffteleop::run_report_command(argc - 1, argv + 1);
     std::cerr << "ffteleop: unknown command '" << command << "' (try 'ffteleop --help')\n";
     return 2;

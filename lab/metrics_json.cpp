@@ -36,6 +36,7 @@ std::string metrics_to_json(ControllerKind controller, const std::string& scenar
   field(out, "puncture_time_s", m.puncture_time_s);
   field(out, "contact_time_s", m.contact_time_s);
   field(out, "duration_s", m.duration_s);
+  field(out, "max_abs_velocity_mps", m.max_abs_velocity_mps);
   // Scenario names come from our presets or user files: escape what JSON needs.
   std::string escaped;
   for (char ch : scenario_name) {

@@ -248,6 +248,60 @@ std::vector<double> round_trip_ms(const Recording& master) {
   return out;
 }
 
+std::string_view delay_path_name(DelayPath path) {
+  switch (path) {
+    case DelayPath::kForward:
+      return "forward";
+    case DelayPath::kBackward:
+      return "backward";
+    case DelayPath::kRoundTrip:
+      return "round_trip";
+  }
+  return "?";
+}
+
+std::vector<DelaySample> delay_samples(const Recording* master, const Recording* slave) {
+  std::vector<DelaySample> out;
+  if (slave != nullptr) {
+    for (const ReceivedCommandEntry& e : slave->commands_received) {
+      out.push_back({DelayPath::kForward, e.command.seq, e.reception_stamp_ns,
+                     ns_to_ms(e.reception_stamp_ns - e.command.stamp_ns), e.accepted});
+    }
+  }
+  if (master != nullptr) {
+    for (const ReceivedStateEntry& e : master->states_received) {
+      out.push_back({DelayPath::kBackward, e.state.seq, e.reception_stamp_ns,
+                     ns_to_ms(e.reception_stamp_ns - e.state.stamp_ns), e.accepted});
+    }
+    for (const ReceivedStateEntry& e : master->states_received) {
+      if (e.state.command_seq == 0) continue;  // as round_trip_ms()
+      out.push_back({DelayPath::kRoundTrip, e.state.command_seq, e.reception_stamp_ns,
+                     ns_to_ms(e.reception_stamp_ns - e.state.command_stamp_ns), e.accepted});
+    }
+  }
+  return out;
+}
+
+std::string delay_samples_csv(const std::vector<DelaySample>& samples,
+                              const std::optional<TimeOrigin>& origin) {
+  std::string out = "path,seq,t_s,delay_ms,accepted\n";
+  out.reserve(out.size() + samples.size() * 48);
+  char buf[128];
+  for (const DelaySample& d : samples) {
+    char t[40] = "";
+    if (origin) {
+      std::snprintf(t, sizeof t, "%.9f",
+                    static_cast<double>(d.reception_stamp_ns - origin->stamp_ns) * 1e-9);
+    }
+    const std::string_view path = delay_path_name(d.path);
+    std::snprintf(buf, sizeof buf, "%.*s,%llu,%s,%.6f,%d\n", static_cast<int>(path.size()),
+                  path.data(), static_cast<unsigned long long>(d.seq), t, d.delay_ms,
+                  d.accepted ? 1 : 0);
+    out += buf;
+  }
+  return out;
+}
+
 SideSummary summarize_side(const Recording& r) {
   SideSummary s;
   s.records = r.records_read;
@@ -312,10 +366,14 @@ std::vector<RunRecordings> pair_runs(const std::vector<Recording>& recordings) {
   for (const Recording* slave : slaves) {
     RunRecordings run{nullptr, slave};
     if (!slave->commands_received.empty()) {
-      for (std::size_t i = 0; i < masters.size() && run.master == nullptr; ++i) {
-        if (sent_by(*masters[i], slave->commands_received.front())) {
-          run.master = masters[i];
-          paired[i] = true;
+      // A master not yet paired first: runs with equal stamps (replayed, or
+      // written by a tool) then still pair one to one.
+      for (const bool reuse : {false, true}) {
+        for (std::size_t i = 0; i < masters.size() && run.master == nullptr; ++i) {
+          if (paired[i] == reuse && sent_by(*masters[i], slave->commands_received.front())) {
+            run.master = masters[i];
+            paired[i] = true;
+          }
         }
       }
     }

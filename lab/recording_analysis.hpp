@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/metrics/metrics.hpp"
@@ -73,6 +74,34 @@ std::vector<double> backward_delays_ms(const Recording& master);
 // State reception − the command_stamp_ns it echoes (states echoing a command).
 std::vector<double> round_trip_ms(const Recording& master);
 
+// One measured delay, per sample, as the three functions above compute it.
+enum class DelayPath : std::uint8_t {
+  kForward,    // master → slave: a command, from the slave's recording
+  kBackward,   // slave → master: a state, from the master's recording
+  kRoundTrip,  // a state's reception − the command stamp it echoes (master's recording)
+};
+std::string_view delay_path_name(DelayPath path);  // "forward", "backward", "round_trip"
+
+struct DelaySample {
+  DelayPath path = DelayPath::kForward;
+  std::uint64_t seq = 0;                // the command's (forward, round trip) or state's seq
+  std::int64_t reception_stamp_ns = 0;  // when the receiving side took the sample
+  double delay_ms = 0.0;
+  bool accepted = true;  // whether the receiver's validator accepted the sample
+};
+
+// Every delay sample of a run: the slave's forward delays, then the master's
+// backward delays, then its round trips, each in file order; the samples of
+// one path are exactly forward_delays_ms(), backward_delays_ms() and
+// round_trip_ms(). Either recording may be null.
+std::vector<DelaySample> delay_samples(const Recording* master, const Recording* slave);
+
+// The samples as CSV: header "path,seq,t_s,delay_ms,accepted", then one line
+// per sample; t_s is the reception relative to `origin` in seconds (empty
+// without an origin), accepted is 1 or 0. Delays are exact (ns resolution).
+std::string delay_samples_csv(const std::vector<DelaySample>& samples,
+                              const std::optional<TimeOrigin>& origin);
+
 // What one side's recording says about the run's health.
 struct SideSummary {
   std::uint64_t records = 0;  // complete records, the header included
@@ -102,9 +131,9 @@ struct RunRecordings {
 };
 
 // Each slave goes with the master whose CommandSent include the slave's first
-// received command (same seq and stamp); masters that sent to no slave given
-// form runs of their own. Throws std::runtime_error for a role other than
-// "master" or "slave".
+// received command (same seq and stamp), preferring a master no earlier slave
+// took; masters that sent to no slave given form runs of their own. Throws std::runtime_error for a
+// role other than "master" or "slave".
 std::vector<RunRecordings> pair_runs(const std::vector<Recording>& recordings);
 
 struct RunAnalysis {

@@ -1,10 +1,16 @@
 #include "lab/report.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+#include <utility>
 
+#include "common/scenario/scenario_io.hpp"
 #include "ffteleop/version.hpp"
 
 namespace ffteleop {
@@ -68,7 +74,95 @@ std::string metrics_table(const ControllerMetrics& m) {
   return out.str();
 }
 
+// to_text() as a map from field path ("simulation.duration_s") to value, in order.
+std::vector<std::pair<std::string, std::string>> flat_fields(const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> fields;
+  std::vector<std::string> blocks;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t begin = line.find_first_not_of(' ');
+    if (begin == std::string::npos) continue;
+    line.erase(0, begin);
+    if (line == "}") {
+      if (!blocks.empty()) blocks.pop_back();
+    } else if (line.size() > 2 && line.compare(line.size() - 2, 2, " {") == 0) {
+      blocks.push_back(line.substr(0, line.size() - 2));
+    } else if (const std::size_t colon = line.find(": "); colon != std::string::npos) {
+      std::string path;
+      for (const std::string& b : blocks) path += b + ".";
+      fields.emplace_back(path + line.substr(0, colon), line.substr(colon + 2));
+    }
+  }
+  return fields;
+}
+
+bool shell_safe(const std::string& word) {
+  if (word.empty()) return false;
+  for (const char ch : word) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (!std::isalnum(c) && std::string_view("-_./=:,+@%").find(ch) == std::string_view::npos) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
+
+std::string metrics_rows_markdown(const std::vector<LabeledMetrics>& rows) {
+  std::ostringstream out;
+  out << "| run | recording |";
+  for (const MetricRow& m : kMetricRows) out << " `" << m.name << "` (" << m.unit << ") |";
+  out << "\n|---|---|";
+  for (std::size_t i = 0; i < std::size(kMetricRows); ++i) out << "---|";
+  out << "\n";
+  bool all_finite = true;
+  for (const LabeledMetrics& r : rows) {
+    out << "| `" << r.label << "` | `" << r.source << "` |";
+    for (const MetricRow& m : kMetricRows) out << " " << metric_cell(r.metrics, m) << " |";
+    out << "\n";
+    all_finite = all_finite && r.metrics.finite;
+  }
+  if (!all_finite) {
+    out << "\nA run produced non-finite values: its metrics cover only the time before.\n";
+  }
+  return out.str();
+}
+
+std::vector<std::string> scenario_changes(const Scenario& s, const Scenario& base) {
+  const auto ours = flat_fields(to_text(s));
+  const auto theirs = flat_fields(to_text(base));
+  std::vector<std::string> changes;
+  for (const auto& [path, value] : ours) {
+    if (path == "name") continue;
+    const auto it = std::find_if(theirs.begin(), theirs.end(),
+                                 [&path = path](const auto& f) { return f.first == path; });
+    const std::string before = it == theirs.end() ? "(unset)" : it->second;
+    if (before != value) changes.push_back(path + ": " + before + " -> " + value);
+  }
+  return changes;
+}
+
+std::string shell_join(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const std::string& word : argv) {
+    if (!line.empty()) line += ' ';
+    if (shell_safe(word)) {
+      line += word;
+      continue;
+    }
+    line += '\'';
+    for (const char ch : word) {
+      if (ch == '\'') {
+        line += "'\\''";
+      } else {
+        line += ch;
+      }
+    }
+    line += '\'';
+  }
+  return line;
+}
 
 std::string claim_table_markdown(const std::vector<ConfigurationResult>& configurations) {
   std::vector<std::vector<ClaimCheck>> checks;

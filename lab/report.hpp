@@ -23,6 +23,26 @@ struct ConfigurationResult {
 // The claim table in Markdown: one row per claim, one column per configuration.
 std::string claim_table_markdown(const std::vector<ConfigurationResult>& configurations);
 
+// One row of metrics_rows_markdown().
+struct LabeledMetrics {
+  std::string label;   // e.g. the run: "tuning", "tuning-2"
+  std::string source;  // e.g. the slave recording's path
+  Metrics metrics;
+};
+
+// The REFERENCE §8 metrics with their units: one row per entry, one column per
+// metric (the rows of the per-configuration tables below).
+std::string metrics_rows_markdown(const std::vector<LabeledMetrics>& rows);
+
+// The fields whose value in `s` differs from `base`, as "path: base's value ->
+// s's value" with the paths and values as to_text() prints them, in its
+// order; the scenario's name is not a parameter and is left out.
+std::vector<std::string> scenario_changes(const Scenario& s, const Scenario& base);
+
+// argv as one line a POSIX shell splits back into the same words: words with
+// anything but letters, digits and -_./=:,+@% are single-quoted.
+std::string shell_join(const std::vector<std::string>& argv);
+
 // Writes dir/report.md; throws std::runtime_error on I/O failure.
 void write_report(const std::string& dir, const std::vector<ConfigurationResult>& configurations,
                   const std::string& command_line);

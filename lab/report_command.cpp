@@ -1,6 +1,7 @@
 #include "lab/report_command.hpp"
 
 #include <boost/program_options.hpp>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,8 +14,12 @@
 #include "common/control/controller.hpp"
 #include "common/record/recording_reader.hpp"
 #include "lab/figures.hpp"
+#include "lab/html_report.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/recording_analysis.hpp"
+#include "lab/recording_report.hpp"
+#include "lab/report.hpp"
+#include "lab/sweep_report.hpp"
 #include "lab/trace_csv.hpp"
 
 namespace ffteleop {
@@ -99,27 +104,62 @@ void write_text_file(const fs::path& path, const std::string& text) {
   if (!out) throw std::runtime_error(path.string() + ": cannot write");
 }
 
-}  // namespace
+// A run's name in file names: its controller (the master's "" is "master"),
+// "-2", "-3" ... for a controller's later runs; nothing a path would misread.
+std::vector<std::string> run_labels(const std::vector<RunAnalysis>& runs) {
+  std::vector<std::string> labels;
+  std::map<std::string, int> uses;
+  for (const RunAnalysis& a : runs) {
+    std::string base = a.controller.empty() ? "master" : a.controller;
+    for (char& ch : base) {
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '_' && ch != '-') {
+        ch = '_';
+      }
+    }
+    const int use = ++uses[base];
+    labels.push_back(use == 1 ? base : base + "-" + std::to_string(use));
+  }
+  return labels;
+}
 
-int run_report_command(int argc, char** argv) {
-  std::vector<std::string> paths;
+struct ReportOptions {
+  std::vector<std::string> paths;  // recordings
   std::string out_dir;
   bool json = false;
-  bool plot = false;
+  bool plot = true;
+  bool html = true;
+  std::vector<std::string> command;  // "ffteleop", "report", the arguments
+};
 
+// nullopt after --help.
+std::optional<ReportOptions> parse_options(int argc, char** argv) {
+  ReportOptions o;
+  bool plot_compat = false;
+  bool no_plot = false;
+  bool no_html = false;
   po::options_description options(
-      "Usage: ffteleop report RECORDING... [options]\n\n"
+      "Usage: ffteleop report RECORDING... [options]\n"
+      "       ffteleop report SWEEP_DIR [--no-plot]\n\n"
+      "A sweep folder (made by `ffteleop sweep`): rewrites its report.md, report.html and\n"
+      "figures from its results.csv, experiment.pbtxt and sweep.pbtxt.\n\n"
       "Analyses the recordings of a live run (master and/or slave; several slaves of different\n"
-      "controllers allowed). Writes into DIR: trace-<controller>.csv (the columns of `ffteleop\n"
-      "sim --trace`), metrics.jsonl (one object per slave recording), delays.json (measured\n"
-      "delays, rejected samples, events). t = 0 is the master's command seq 1. A recording cut\n"
-      "short by a crash is read up to its last complete record, with a warning.\n\nOptions");
+      "controllers allowed). Writes into DIR: report.md and report.html (metrics table, the\n"
+      "paper's claims when direct, backstepping and tuning are all there, figures, measured\n"
+      "delays with histograms, and the commands and scenarios that produced the recordings),\n"
+      "trace-<run>.csv (the columns of `ffteleop sim --trace`), metrics.jsonl (one object per\n"
+      "slave recording), delays.json (measured delays, rejected samples, events) and\n"
+      "delays-<run>.csv (every delay sample). t = 0 is the master's command seq 1. A recording\n"
+      "cut short by a crash is read up to its last complete record, with a warning.\n\nOptions");
   options.add_options()("help,h", "show this help")(
-      "out", po::value(&out_dir), "output directory (default: the first recording's directory)")(
-      "json", po::bool_switch(&json), "print the metrics.jsonl lines instead of a summary")(
-      "plot", po::bool_switch(&plot), "also draw the paper-style figures into DIR");
+      "out", po::value(&o.out_dir), "output directory (default: the first recording's directory)")(
+      "json", po::bool_switch(&o.json), "print the metrics.jsonl lines instead of a summary")(
+      "no-plot", po::bool_switch(&no_plot),
+      "skip the figures (paper-style and delay histograms; they need python3-matplotlib)")(
+      "plot", po::bool_switch(&plot_compat),
+      "accepted for compatibility and ignored: the figures are drawn by default")(
+      "no-html", po::bool_switch(&no_html), "skip report.html (it needs python3-markdown)");
   po::options_description hidden;
-  hidden.add_options()("recording", po::value(&paths));
+  hidden.add_options()("recording", po::value(&o.paths));
   po::options_description all;
   all.add(options).add(hidden);
   po::positional_options_description positional;
@@ -129,69 +169,141 @@ int run_report_command(int argc, char** argv) {
   po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
   if (vm.count("help")) {
     std::cout << options << "\n";
-    return 0;
+    return std::nullopt;
   }
   po::notify(vm);
-  if (paths.empty()) throw po::error("no recordings given (try 'ffteleop report --help')");
+  if (o.paths.empty()) throw po::error("no recordings given (try 'ffteleop report --help')");
+  if (plot_compat && no_plot) throw po::error("--plot and --no-plot exclude each other");
+  o.plot = !no_plot;
+  o.html = !no_html;
+  o.command.push_back("ffteleop");
+  for (int i = 0; i < argc; ++i) o.command.emplace_back(argv[i]);
+  if (o.out_dir.empty()) {
+    o.out_dir = fs::path(o.paths.front()).parent_path().string();
+    if (o.out_dir.empty()) o.out_dir = ".";
+  }
+  return o;
+}
 
+// Recordings of live runs -> the report and its files in o.out_dir.
+int report_recordings(const ReportOptions& o) {
   std::vector<Recording> recordings;
-  recordings.reserve(paths.size());
-  for (const std::string& path : paths) recordings.push_back(read_recording(path));
+  recordings.reserve(o.paths.size());
+  for (const std::string& path : o.paths) recordings.push_back(read_recording(path));
 
   std::vector<RunAnalysis> runs;
   for (const RunRecordings& run : pair_runs(recordings)) runs.push_back(analyze_run(run));
   for (const RunAnalysis& a : runs) {
     for (const std::string& w : a.warnings) std::cerr << "ffteleop report: warning: " << w << "\n";
   }
+  const std::vector<std::string> labels = run_labels(runs);
+  const fs::path dir = o.out_dir;
+  fs::create_directories(dir);
 
-  if (out_dir.empty()) {
-    out_dir = fs::path(paths.front()).parent_path().string();
-    if (out_dir.empty()) out_dir = ".";
-  }
-  fs::create_directories(out_dir);
-
+  RecordingReportInput report;
+  report.command_line = shell_join(o.command);
+  report.working_directory = fs::current_path().string();
+  report.recording_count = recordings.size();
   std::string metrics_lines;
   std::vector<LabeledTrace> traces;
-  std::map<std::string, int> label_uses;
+  std::vector<LabeledDelays> delays;
   const Scenario* plot_scenario = nullptr;
   std::vector<std::string> trace_paths(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RunAnalysis& a = runs[i];
-    if (!a.metrics) continue;
-    // Two runs of one controller keep both traces: the second is trace-<name>-2.csv.
-    const int use = ++label_uses[a.controller];
-    const std::string label = use == 1 ? a.controller : a.controller + "-" + std::to_string(use);
-    trace_paths[i] = (fs::path(out_dir) / ("trace-" + label + ".csv")).string();
-    TraceCsvWriter trace(trace_paths[i]);
-    for (const TraceRow& row : a.trace) trace.on_row(row);
-    trace.close();
-    metrics_lines +=
-        metrics_to_json(*parse_controller_name(a.controller), a.scenario->name, *a.metrics) + "\n";
-    if (!a.trace.empty()) {
-      traces.push_back({label, trace_paths[i]});
-      if (plot_scenario == nullptr) plot_scenario = &*a.scenario;
+    RecordingReportRun entry;
+    entry.analysis = &a;
+    entry.label = labels[i];
+    entry.delays_csv = "delays-" + labels[i] + ".csv";
+    write_text_file(
+        dir / entry.delays_csv,
+        delay_samples_csv(delay_samples(a.recordings.master, a.recordings.slave), a.origin));
+    delays.push_back({labels[i], (dir / entry.delays_csv).string()});
+    if (a.metrics) {
+      entry.trace_csv = "trace-" + labels[i] + ".csv";
+      trace_paths[i] = (dir / entry.trace_csv).string();
+      TraceCsvWriter trace(trace_paths[i]);
+      for (const TraceRow& row : a.trace) trace.on_row(row);
+      trace.close();
+      metrics_lines +=
+          metrics_to_json(*parse_controller_name(a.controller), a.scenario->name, *a.metrics) +
+          "\n";
+      if (!a.trace.empty()) {
+        traces.push_back({labels[i], trace_paths[i]});
+        if (plot_scenario == nullptr) plot_scenario = &*a.scenario;
+      }
     }
+    report.runs.push_back(entry);
   }
-  write_text_file(fs::path(out_dir) / "metrics.jsonl", metrics_lines);
-  write_text_file(fs::path(out_dir) / "delays.json", delays_to_json(runs));
+  write_text_file(dir / "metrics.jsonl", metrics_lines);
+  write_text_file(dir / "delays.json", delays_to_json(runs));
 
   std::vector<std::string> figures;
-  if (plot) {
-    if (plot_scenario == nullptr) {
-      throw std::runtime_error("--plot: no slave trajectory to plot");
+  if (!o.plot) {
+    report.figures_note = "not drawn (`--no-plot`)";
+  } else {
+    try {
+      if (plot_scenario == nullptr) {
+        report.figures_note = "no slave trajectory to plot";
+      } else {
+        figures =
+            plot_figures(dir.string(), traces, *plot_scenario, plot_scenario->name + " (live)");
+        for (const std::string& f : figures) {
+          report.figures.push_back(fs::path(f).filename().string());
+        }
+      }
+      const std::vector<std::string> histograms = plot_delay_histograms(
+          dir.string(), delays, plot_scenario ? plot_scenario->name + " (live)" : "");
+      for (RecordingReportRun& run : report.runs) {
+        const std::string name = "delays-" + run.label + ".png";
+        for (const std::string& h : histograms) {
+          if (fs::path(h).filename() == name) run.delays_figure = name;
+        }
+      }
+      figures.insert(figures.end(), histograms.begin(), histograms.end());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) + " (--no-plot skips the figures)");
     }
-    figures = plot_figures(out_dir, traces, *plot_scenario, plot_scenario->name + " (live)");
+  }
+  write_text_file(dir / "report.md", recording_report_markdown(report));
+  std::string html_path;
+  if (o.html) {
+    try {
+      html_path = write_html_report((dir / "report.md").string());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) + "; " + (dir / "report.md").string() +
+                               " is written (--no-html skips the HTML)");
+    }
   }
 
-  if (json) {
+  if (o.json) {
     std::cout << metrics_lines;
     return 0;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) print_summary(runs[i], trace_paths[i]);
-  std::cout << "metrics: " << (fs::path(out_dir) / "metrics.jsonl").string() << "\n"
-            << "delays: " << (fs::path(out_dir) / "delays.json").string() << "\n";
+  std::cout << "metrics: " << (dir / "metrics.jsonl").string() << "\n"
+            << "delays: " << (dir / "delays.json").string() << "\n";
   for (const std::string& f : figures) std::cout << "figure: " << f << "\n";
+  std::cout << "report: " << (dir / "report.md").string() << "\n";
+  if (!html_path.empty()) std::cout << "html: " << html_path << "\n";
   return 0;
+}
+
+}  // namespace
+
+int run_report_command(int argc, char** argv) {
+  const std::optional<ReportOptions> options = parse_options(argc, argv);
+  if (!options) return 0;  // --help
+  if (options->paths.size() == 1 && is_sweep_dir(options->paths.front())) {
+    if (options->json || !options->html) {
+      throw po::error("a sweep folder takes only --no-plot (--out is the folder itself)");
+    }
+    const SweepReport report = rewrite_sweep_report(options->paths.front(), options->plot);
+    for (const std::string& f : report.figures) std::cout << "figure: " << f << "\n";
+    std::cout << "report: " << report.path << "\nreport: " << report.html_path << "\n";
+    return 0;
+  }
+  return report_recordings(*options);
 }
 
 }  // namespace ffteleop

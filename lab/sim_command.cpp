@@ -36,7 +36,7 @@ std::vector<ControllerKind> parse_controllers(const std::string& name) {
 
 // With several controllers, FILE.csv becomes FILE-<controller>.csv.
 std::string trace_path_for(const std::string& path, ControllerKind kind, bool several) {
-  if (!several) return path;
+  if (!several || path.empty()) return path;  // no --trace: no file (not "-<controller>")
   const fs::path p(path);
   return (p.parent_path() /
           (p.stem().string() + "-" + std::string(controller_name(kind)) + p.extension().string()))

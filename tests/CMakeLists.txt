@@ -24,8 +24,20 @@ add_test(NAME sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_cli_te
 set_tests_properties(sim_cli PROPERTIES LABELS integration TIMEOUT 120)
 add_test(NAME plot_figures_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/plot_figures_smoke.sh)
 set_tests_properties(plot_figures_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+add_test(NAME report_scripts_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/report_scripts_smoke.sh)
+set_tests_properties(report_scripts_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 add_test(NAME sim_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_report_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sim_report PROPERTIES LABELS integration TIMEOUT 300)
+
+# `ffteleop report` on recordings (report.md, report.html, figures, delay
+# histograms): master + slave recordings of the three controllers, written
+# without DDS from the offline simulator by make_test_recordings.
+add_executable(make_test_recordings integration/make_recordings.cpp)
+target_link_libraries(make_test_recordings PRIVATE ffteleop_live ffteleop_warnings)
+add_test(NAME recording_report
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recording_report_test.sh
+    $<TARGET_FILE:ffteleop> $<TARGET_FILE:make_test_recordings>)
+set_tests_properties(recording_report PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # Formatting is part of the build's contract (.clang-format at the root).
 find_program(CLANG_FORMAT clang-format)
@@ -59,3 +71,8 @@ target_compile_definitions(live_netem_test PRIVATE
   FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
 add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
 gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
+
+# Experiment files, sweep results store and progress text (lab).
+ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
+add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
+set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -15,6 +15,7 @@ RecordingHeader make_recording_header(std::string_view role, std::string_view co
   for (int i = 0; i < argc; ++i) {
     if (i > 0) header.command_line += ' ';
     header.command_line += argv[i];
+    header.argv.emplace_back(argv[i]);
   }
   return header;
 }

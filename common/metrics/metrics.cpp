@@ -69,6 +69,7 @@ void MetricsAccumulator::add(const MetricsSample& x) {
   have_previous_ = true;
   m_.max_abs_fc_dot_nps = std::max(m_.max_abs_fc_dot_nps, std::abs(x.control_force_dot_nps));
   m_.max_abs_fc_n = std::max(m_.max_abs_fc_n, std::abs(x.control_force_n));
+  m_.max_abs_velocity_mps = std::max(m_.max_abs_velocity_mps, std::abs(x.velocity_mps));
   m_.final_measured_force_n = x.measured_force_n;
 }
 

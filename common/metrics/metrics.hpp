@@ -33,6 +33,7 @@ struct Metrics {
   double control_tv_n = 0.0;
   double max_abs_fc_dot_nps = 0.0;
   double max_abs_fc_n = 0.0;
+  double max_abs_velocity_mps = 0.0;  // over the whole run (divergence)
   double duration_s = 0.0;
   bool finite = true;  // false if the run produced a non-finite value
 };

@@ -175,6 +175,7 @@ void to_proto(const RecordingHeader& h, record::Header& out) {
   out.set_start_realtime_ns(h.start_realtime_ns);
   out.set_loop_period_ns(h.loop_period_ns);
   out.set_command_line(valid_utf8(h.command_line));
+  for (const std::string& arg : h.argv) out.add_argv(valid_utf8(arg));
 }
 
 void to_proto(const SentCommandEntry& e, record::CommandSent& out) {
@@ -271,6 +272,7 @@ RecordingHeader from_proto(const record::Header& h) {
   out.start_realtime_ns = h.start_realtime_ns();
   out.loop_period_ns = h.loop_period_ns();
   out.command_line = h.command_line();
+  out.argv.assign(h.argv().begin(), h.argv().end());
   out.format_version = h.format_version();
   return out;
 }

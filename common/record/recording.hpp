@@ -53,7 +53,8 @@ struct RecordingHeader {
   std::int64_t pid = 0;
   std::int64_t start_realtime_ns = 0;
   std::int64_t loop_period_ns = 0;
-  std::string command_line;
+  std::string command_line;       // argv joined by spaces
+  std::vector<std::string> argv;  // argv itself (empty in recordings older than the field)
   // As read from the file; the writer always writes kRecordingFormatVersion.
   std::uint32_t format_version = kRecordingFormatVersion;
 };

@@ -255,19 +255,27 @@ Scenario preset_scenario(std::string_view name) {
 
 std::vector<std::string> preset_names() { return {"paper", "paper-calibrated"}; }
 
-void read_text_format_file(const std::string& path, pb::Message& message) {
-  parse_text_format_file(path, message, nullptr, [](const std::string& m) { return m; });
+void read_text_format_file(const std::string& path, pb::Message& message,
+                           pb::TextFormat::ParseInfoTree* locations) {
+  parse_text_format_file(path, message, locations, with_field_suggestion);
+}
+
+Scenario merge_scenario(const config::Scenario& proto, const Scenario& base,
+                        const std::string& source, const pb::TextFormat::ParseInfoTree* locations) {
+  Scenario s = from_proto(proto, base);
+  if (const auto problem = scenario_schema::find_problem(s)) {
+    throw ConfigError(located(source,
+                              locations ? find_location(*locations, problem->paths) : std::nullopt,
+                              problem->message));
+  }
+  return s;
 }
 
 Scenario load_scenario_file(const std::string& path, const Scenario& base) {
   pb::TextFormat::ParseInfoTree locations;
   config::Scenario proto;
   parse_text_format_file(path, proto, &locations, with_field_suggestion);
-  Scenario s = from_proto(proto, base);
-  if (const auto problem = scenario_schema::find_problem(s)) {
-    throw ConfigError(located(path, find_location(locations, problem->paths), problem->message));
-  }
-  return s;
+  return merge_scenario(proto, base, path, &locations);
 }
 
 void apply_override(Scenario& s, std::string_view assignment) {

@@ -7,6 +7,8 @@
 //   apply_overrides(s, set_assignments);
 #pragma once
 
+#include <google/protobuf/text_format.h>
+
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -14,11 +16,11 @@
 
 #include "common/scenario/scenario.hpp"
 
-namespace google::protobuf {
-class Message;
-}
-
 namespace ffteleop {
+
+namespace config {
+class Scenario;
+}
 
 // A bad configuration. The message is one line:
 //   <source>[:<line>:<column>]: <field path> = <value>: <reason>
@@ -43,7 +45,18 @@ Scenario load_scenario_file(const std::string& path, const Scenario& base);
 // Parses the text-format file at `path` (at most 1 MiB) into `message`, for
 // the other configuration files (netem's, experiments'). Throws ConfigError
 // "<path>:<line>:<column>: <reason>".
-void read_text_format_file(const std::string& path, google::protobuf::Message& message);
+// With `locations`, records where each field was set, for errors found later
+// (see merge_scenario). An unknown field gets the closest known one suggested.
+void read_text_format_file(const std::string& path, google::protobuf::Message& message,
+                           google::protobuf::TextFormat::ParseInfoTree* locations = nullptr);
+
+// `base` with the fields `proto` sets, validated: for a scenario embedded in
+// another file (an experiment's `scenario`). A problem is reported as
+// "<source>:<line>:<column>: ..." through `locations`, that message's subtree
+// of the file's ParseInfoTree (may be null: no line and column).
+Scenario merge_scenario(const config::Scenario& proto, const Scenario& base,
+                        const std::string& source,
+                        const google::protobuf::TextFormat::ParseInfoTree* locations);
 
 // Applies one "PATH=VALUE" (PATH as to_text() prints it, e.g.
 // "environment.wall_stiffness_n_per_m=120", "command_filter.mode=EXACT";

@@ -16,7 +16,11 @@
 #include "common/record/recording_writer.hpp"
 #include "common/scenario/scenario_io.hpp"
 #include "common/sim/simulator.hpp"
+#include "lab/figures.hpp"
+#include "lab/html_report.hpp"
 #include "lab/metrics_json.hpp"
+#include "lab/recording_report.hpp"
+#include "lab/report.hpp"
 #include "lab/report_command.hpp"
 #include "lab/trace_csv.hpp"
 
@@ -163,6 +167,60 @@ TEST(RecordingAnalysis, MeasuresTheKnownDelaysExactly) {
   EXPECT_NE(json.find("\"deadline_missed\": 2"), std::string::npos) << json;
 }
 
+TEST(RecordingAnalysis, DelaySamplesAreTheSamplesBehindTheStatistics) {
+  SyntheticRun run;
+  run.master.states_received[0].state.command_seq = 0;  // echoes no command: no round trip
+  run.master.states_received[1].accepted = false;
+  const std::vector<DelaySample> samples = delay_samples(&run.master, &run.slave);
+  ASSERT_EQ(samples.size(), 1000u + 1000u + 999u);
+
+  std::vector<double> forward, backward, round_trip;
+  for (const DelaySample& d : samples) {
+    (d.path == DelayPath::kForward    ? forward
+     : d.path == DelayPath::kBackward ? backward
+                                      : round_trip)
+        .push_back(d.delay_ms);
+  }
+  EXPECT_EQ(forward, forward_delays_ms(run.slave));
+  EXPECT_EQ(backward, backward_delays_ms(run.master));
+  EXPECT_EQ(round_trip, round_trip_ms(run.master));
+
+  // Forward first, in file order: command seq 1 took 101 ms; seq 100 was rejected.
+  EXPECT_EQ(samples[0].path, DelayPath::kForward);
+  EXPECT_EQ(samples[0].seq, 1u);
+  EXPECT_EQ(samples[0].reception_stamp_ns, kT0 + 101 * kMs);
+  EXPECT_EQ(samples[0].delay_ms, 101.0);
+  EXPECT_TRUE(samples[0].accepted);
+  EXPECT_FALSE(samples[99].accepted);
+  // Then the states (seq 1: 51 ms back; seq 2 rejected), then the round trips.
+  EXPECT_EQ(samples[1000].path, DelayPath::kBackward);
+  EXPECT_EQ(samples[1000].delay_ms, 51.0);
+  EXPECT_FALSE(samples[1001].accepted);
+  EXPECT_EQ(samples[2000].path, DelayPath::kRoundTrip);
+  EXPECT_EQ(samples[2000].seq, 2u);
+  EXPECT_EQ(samples[2000].delay_ms, 52.5);
+
+  EXPECT_TRUE(delay_samples(nullptr, nullptr).empty());
+  EXPECT_EQ(delay_samples(nullptr, &run.slave).size(), 1000u);
+  EXPECT_EQ(delay_samples(&run.master, nullptr).size(), 1999u);
+}
+
+TEST(RecordingAnalysis, DelaySamplesAsCsv) {
+  const std::vector<DelaySample> samples = {
+      {DelayPath::kForward, 1, kT0 + 100 * kMs + 1, 100.000001, true},
+      {DelayPath::kBackward, 7, kT0 - kMs, 0.5, false},
+      {DelayPath::kRoundTrip, 3, kT0, 200.25, true}};
+  const TimeOrigin origin{kT0, "test"};
+  EXPECT_EQ(delay_samples_csv(samples, origin),
+            "path,seq,t_s,delay_ms,accepted\n"
+            "forward,1,0.100000001,100.000001,1\n"
+            "backward,7,-0.001000000,0.500000,0\n"
+            "round_trip,3,0.000000000,200.250000,1\n");
+  EXPECT_EQ(delay_samples_csv(samples, std::nullopt).substr(31, 27),
+            "forward,1,,100.000001,1\nbac");
+  EXPECT_EQ(delay_samples_csv({}, origin), "path,seq,t_s,delay_ms,accepted\n");
+}
+
 TEST(RecordingAnalysis, TheScenarioComesFromTheHeader) {
   Recording r = recording("slave", Scenario{});
   r.header.scenario_text = "simulation { duration_s: 0.5 }\nsection_of_a_newer_ffteleop { x: 1 }\n";
@@ -250,6 +308,76 @@ TEST(RecordingAnalysis, PairsEachSlaveWithTheMasterThatSentItsCommands) {
 
   all[1].header.role = "operator";
   EXPECT_THROW(pair_runs(all), std::runtime_error);
+}
+
+TEST(RecordingAnalysis, RunsWithEqualStampsPairOneToOne) {
+  // Replayed or tool-written runs may share every stamp: each slave takes a
+  // master no earlier slave took, and a master left over still serves.
+  SyntheticRun a;
+  SyntheticRun b;
+  a.master.path = "a-master";
+  b.master.path = "b-master";
+  a.slave.path = "a-slave";
+  b.slave.path = "b-slave";
+  SyntheticRun c;
+  c.slave.path = "c-slave";
+  const std::vector<Recording> all = {a.master, b.master, a.slave, b.slave, c.slave};
+  const std::vector<RunRecordings> runs = pair_runs(all);
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].master->path, "a-master");
+  EXPECT_EQ(runs[1].master->path, "b-master");
+  EXPECT_EQ(runs[2].slave->path, "c-slave");
+  EXPECT_EQ(runs[2].master->path, "a-master");  // both taken: the first that sent it
+}
+
+TEST(ReportText, ShellJoinQuotesWhatAShellWouldSplit) {
+  EXPECT_EQ(shell_join({"ffteleop", "report", "out/a.rec", "--out", "x=1,y:2@%+"}),
+            "ffteleop report out/a.rec --out x=1,y:2@%+");
+  EXPECT_EQ(shell_join({"--set", "name=two words", "", "it's", "$HOME", "a\"b"}),
+            "--set 'name=two words' '' 'it'\\''s' '$HOME' 'a\"b'");
+}
+
+TEST(ReportText, ScenarioChangesNameEachChangedField) {
+  Scenario s = preset_scenario("paper");
+  EXPECT_TRUE(scenario_changes(s, s).empty());
+  s.name = "renamed";  // not a parameter
+  s.simulation.duration_s = 16;
+  s.backstepping.rbf_eps.axes[0].count = 5;  // position_m
+  s.command_filter.mode = CommandFilterMode::kExact;
+  EXPECT_EQ(scenario_changes(s, preset_scenario("paper")),
+            (std::vector<std::string>{"simulation.duration_s: 60 -> 16",
+                                      "command_filter.mode: FILTERED -> EXACT",
+                                      "backstepping.rbf_eps.position_m.count: 7 -> 5"}));
+  EXPECT_EQ(scenario_changes(preset_scenario("paper-calibrated"), preset_scenario("paper")),
+            (std::vector<std::string>{"backstepping.beta_eps: 0.1 -> 10000",
+                                      "backstepping.beta_alpha: 0.1 -> 10000"}));
+}
+
+TEST(ReportText, AReportOfOneControllerSaysWhichAreMissing) {
+  const SyntheticRun run;
+  const RunAnalysis a = analyze_run({&run.master, &run.slave});
+  RecordingReportInput input;
+  input.command_line = "ffteleop report master.ffrec slave.ffrec --no-plot";
+  input.working_directory = "/somewhere";
+  input.recording_count = 2;
+  input.runs.push_back({&a, "tuning", "trace-tuning.csv", "delays-tuning.csv", ""});
+  input.figures_note = "not drawn (`--no-plot`)";
+  const std::string md = recording_report_markdown(input);
+  for (const char* expected :
+       {"# ffteleop report: live recordings\n", "\n## Metrics\n", "| `tuning` | `slave.ffrec` |",
+        "these recordings lack `direct` and `backstepping`.",
+        "| forward: master → slave (commands) | 1000 | 104.500 | 104.000 | 108.000 | 109.000 | "
+        "109.000 |",
+        "None: not drawn (`--no-plot`).", "No delay histograms: not drawn (`--no-plot`).",
+        "[delays-tuning.csv](delays-tuning.csv)",
+        "```sh\nffteleop report master.ffrec slave.ffrec --no-plot\n```",
+        "working directory `/somewhere`",
+        "```pbtxt\nname: \"paper\"\nsimulation {\n  duration_s: "
+        "0.5\n"}) {
+    EXPECT_NE(md.find(expected), std::string::npos) << expected << "\n---\n" << md;
+  }
+  EXPECT_EQ(md.find("## Warnings"), std::string::npos);
+  EXPECT_EQ(md.find("!["), std::string::npos);
 }
 
 TEST(RecordingAnalysis, ReportsTruncatedAndUnclosedRecordings) {
@@ -352,7 +480,8 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
 
   const fs::path out = dir_ / "report";
   testing::internal::CaptureStdout();
-  const int status = report({slave_path, master_path, "--out", out.string(), "--json"});
+  const int status =
+      report({slave_path, master_path, "--out", out.string(), "--json", "--no-plot", "--no-html"});
   const std::string stdout_text = testing::internal::GetCapturedStdout();
   ASSERT_EQ(status, 0);
 
@@ -398,7 +527,7 @@ TEST_F(Report, ATruncatedRecordingIsReadUpToItsLastRecordWithAWarning) {
   fs::resize_file(path, fs::file_size(path) - 3);  // into the STOP record
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  const int status = report({path});
+  const int status = report({path, "--no-plot", "--no-html"});
   const std::string stdout_text = testing::internal::GetCapturedStdout();
   const std::string stderr_text = testing::internal::GetCapturedStderr();
   EXPECT_EQ(status, 0);
@@ -407,6 +536,36 @@ TEST_F(Report, ATruncatedRecordingIsReadUpToItsLastRecordWithAWarning) {
   EXPECT_TRUE(fs::exists(dir_ / "trace-tuning.csv"));  // next to the recording
   EXPECT_TRUE(fs::exists(dir_ / "metrics.jsonl"));
   EXPECT_TRUE(fs::exists(dir_ / "delays.json"));
+  // The report is written too, and says what was cut.
+  const std::string md = read_text(dir_ / "report.md");
+  EXPECT_NE(md.find("## Warnings\n\n- " + path + ": truncated"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `tuning` | `" + path + "` |"), std::string::npos) << md;
+  EXPECT_FALSE(fs::exists(dir_ / "report.html"));  // --no-html
+  EXPECT_TRUE(fs::exists(dir_ / "delays-tuning.csv"));
+}
+
+TEST_F(Report, HtmlIsWrittenNextToTheMarkdownOrTheScriptSaysWhyNot) {
+  if (run_process({python_interpreter(), "-c", "import markdown"}, true).exit_status != 0) {
+    GTEST_SKIP() << python_interpreter() << " lacks Python-Markdown (python3-markdown)";
+  }
+  const fs::path md = dir_ / "some report.md";
+  std::ofstream(md) << "# A `title`\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n```sh\nls\n```\n";
+  EXPECT_EQ(write_html_report(md.string()), (dir_ / "some report.html").string());
+  const std::string html = read_text(dir_ / "some report.html");
+  EXPECT_NE(html.find("<title>A title</title>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<table>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<pre><code class=\"language-sh\">ls"), std::string::npos) << html;
+
+  try {
+    write_html_report((dir_ / "absent.md").string());
+    FAIL() << "no error for a missing file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("markdown_to_html.py: " + (dir_ / "absent.md").string() +
+                                         ": no such file"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "absent.html"));
 }
 
 TEST_F(Report, BadInputIsAnError) {

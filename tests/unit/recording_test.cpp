@@ -128,7 +128,8 @@ RecordingHeader header() {
   h.controller = "tuning";
   h.scenario_text = "name: \"paper\"\nsimulation {\n  duration_s: 60\n}\n";
   h.loop_period_ns = 1'000'000;
-  h.command_line = "ffteleop-slave --controller tuning";
+  h.command_line = "ffteleop-slave --controller tuning --set name=two words";
+  h.argv = {"ffteleop-slave", "--controller", "tuning", "--set", "name=two words"};
   return h;
 }
 
@@ -226,6 +227,7 @@ void expect_equal(const RecordingHeader& a, const RecordingHeader& b) {
   EXPECT_EQ(a.start_realtime_ns, b.start_realtime_ns);
   EXPECT_EQ(a.loop_period_ns, b.loop_period_ns);
   EXPECT_EQ(a.command_line, b.command_line);
+  EXPECT_EQ(a.argv, b.argv);
   EXPECT_EQ(b.format_version, kRecordingFormatVersion);
 }
 

@@ -1,0 +1,31 @@
+// One live run on localhost: ffteleop-slave, ffteleop-netem (with an
+// impairment) and ffteleop-master as child processes of a ProcessGroup, until
+// the master has driven the whole scenario. Used by `ffteleop run` and
+// `ffteleop sweep --live`.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "common/control/controller.hpp"
+#include "common/scenario/scenario.hpp"
+#include "lab/link_impairments.hpp"
+#include "lab/live_report.hpp"
+#include "lab/process_group.hpp"
+
+namespace ffteleop {
+
+struct LiveSettings {
+  int domain_id = 0;  // the master side; with netem the slave side is domain_id + 1
+  bool rt = false;
+  double extra_timeout_s = 60.0;        // beyond the master's duration
+  std::optional<LinkImpairments> link;  // nullopt: master and slave direct
+};
+
+// Writes scenario.pbtxt, the recordings, netem.json and the logs into `dir`.
+// Throws std::runtime_error when a child fails (its last line and log named),
+// the run overruns, or the group is interrupted (every child stopped first).
+LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, ControllerKind kind,
+                 const std::string& dir, ProcessGroup& group);
+
+}  // namespace ffteleop

@@ -1,0 +1,157 @@
+#!/bin/sh
+# `ffteleop sweep` end to end (issue #5): a 3 delays x 3 controllers sweep of a
+# short scenario gives the same metrics as the individual `ffteleop sim` runs;
+# a rerun skips finished points; a sweep interrupted by SIGINT or killed with
+# SIGKILL resumes to the same results; the figures and the report (also from
+# `ffteleop report DIR`) exist and are not empty; a bad file exits 2 with its
+# location. Usage: sweep_test.sh FFTELEOP
+set -u
+FF=$1
+if ! /usr/bin/python3 -c 'import matplotlib, numpy, markdown' 2>/dev/null; then
+  echo "skip: /usr/bin/python3 lacks matplotlib/numpy/markdown"; exit 77
+fi
+TMP=$(mktemp -d)
+SWEEP_PID=""
+cleanup() {
+  [ -n "$SWEEP_PID" ] && kill -KILL "$SWEEP_PID" 2>/dev/null
+  rm -rf "$TMP"
+}
+trap cleanup EXIT INT TERM
+fail=0
+check() { # check DESCRIPTION COMMAND...
+  what=$1; shift
+  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; fi
+}
+
+cat >"$TMP/small.pbtxt" <<'EOF'
+name: "small"
+scenario { simulation { duration_s: 20 } }
+axis {
+  name: "round_trip_delay_s"
+  set { field: "link.forward_delay_s" scale: 0.5 }
+  set { field: "link.backward_delay_s" scale: 0.5 }
+  values: [0, 0.2, 0.4]
+}
+EOF
+
+# 1. The sweep and the individual runs agree.
+"$FF" sweep "$TMP/small.pbtxt" --out "$TMP/s" --jobs 2 >"$TMP/out" 2>"$TMP/err"
+check "sweep exits 0" [ $? -eq 0 ]
+check "progress lines when not on a terminal" grep -q "^sweep: 9/9 points (100%)" "$TMP/err"
+for c in direct backstepping tuning; do
+  for d in 0 0.2 0.4; do
+    h=$(awk -v d="$d" 'BEGIN { print d / 2 }')
+    "$FF" sim --controller "$c" --json --set simulation.duration_s=20 \
+      --set link.forward_delay_s="$h" --set link.backward_delay_s="$h" \
+      | sed "s/^{/{\"_delay\": $d, /" >>"$TMP/sim.jsonl"
+  done
+done
+compare() {
+  /usr/bin/python3 - "$TMP/s/results.csv" "$TMP/sim.jsonl" <<'EOF'
+import csv, json, math, sys
+rows = {(r["controller"], float(r["round_trip_delay_s"])): r for r in csv.DictReader(open(sys.argv[1]))}
+sims = [json.loads(line) for line in open(sys.argv[2])]
+assert len(rows) == 9 and len(sims) == 9, (len(rows), len(sims))
+bad = compared = 0
+for s in sims:
+    r = rows[(s["controller"], s["_delay"])]
+    for k, v in s.items():
+        if k.startswith("_") or k in ("controller", "scenario", "finite") or k not in r:
+            continue
+        compared += 1
+        got = float(r[k]) if r[k] != "" else None
+        if (v is None) != (got is None) or (v is not None and not math.isclose(v, got, rel_tol=1e-9, abs_tol=1e-15)):
+            print(f"  {s['controller']} delay {s['_delay']}: {k} sweep {r[k]!r} sim {v!r}")
+            bad += 1
+if compared < 9 * 12:
+    print(f"  only {compared} values compared")
+    bad += 1
+sys.exit(1 if bad else 0)
+EOF
+}
+check "9 rows whose metrics equal ffteleop sim's, point by point" compare
+
+# 2. A rerun runs nothing and leaves the results as they were.
+cp "$TMP/s/results.csv" "$TMP/first.csv"
+"$FF" sweep "$TMP/small.pbtxt" --out "$TMP/s" --no-plot >/dev/null 2>"$TMP/err2"
+check "rerun exits 0" [ $? -eq 0 ]
+check "rerun skips all 9 points" grep -q "9 already done; running 0" "$TMP/err2"
+check "rerun keeps results.csv byte for byte" cmp -s "$TMP/first.csv" "$TMP/s/results.csv"
+
+# 3. Figures and report; the report again from the folder alone.
+figures_ok() {
+  n=0
+  for f in "$1"/figures/*.png; do
+    [ -s "$f" ] || return 1
+    [ "$(head -c 4 "$f" | od -An -c | tr -d ' ')" = "211PNG" ] || return 1
+    grep -q "](figures/$(basename "$f"))" "$1/report.md" || return 1
+    n=$((n + 1))
+  done
+  [ "$n" -ge 10 ]
+}
+"$FF" sweep "$TMP/small.pbtxt" --out "$TMP/s" >/dev/null 2>&1
+check "10 non-empty PNG figures, each linked from report.md" figures_ok "$TMP/s"
+check "report.md has the stability boundary and the command" \
+  sh -c "grep -q '## Stability boundary' '$TMP/s/report.md' && grep -q 'ffteleop sweep' '$TMP/s/report.md'"
+check "report.html has images and tables" \
+  sh -c "grep -q '<img' '$TMP/s/report.html' && grep -q '<table' '$TMP/s/report.html'"
+rm -rf "$TMP/s/figures" "$TMP/s/report.md" "$TMP/s/report.html"
+"$FF" report "$TMP/s" >"$TMP/out3" 2>&1
+check "ffteleop report DIR exits 0" [ $? -eq 0 ]
+check "ffteleop report DIR redraws figures and report" figures_ok "$TMP/s"
+
+# 4. Interrupted (SIGINT) and killed (SIGKILL) sweeps resume to the same rows.
+cat >"$TMP/long.pbtxt" <<'EOF'
+name: "long"
+axis {
+  name: "round_trip_delay_s"
+  set { field: "link.forward_delay_s" scale: 0.5 }
+  set { field: "link.backward_delay_s" scale: 0.5 }
+  range { from: 0 to: 0.38 step: 0.02 }
+}
+EOF
+"$FF" sweep "$TMP/long.pbtxt" --out "$TMP/ref" --jobs 1 --no-plot >/dev/null 2>&1
+without_wall_time() { # the only column that differs between two runs
+  /usr/bin/python3 -c '
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index("wall_time_s")
+for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
+}
+for sig in INT KILL; do
+  "$FF" sweep "$TMP/long.pbtxt" --out "$TMP/$sig" --jobs 1 --no-plot >/dev/null 2>"$TMP/$sig.err" &
+  SWEEP_PID=$!
+  # Wait for the first rows, then stop it halfway.
+  i=0
+  while [ "$i" -lt 200 ] && [ "$(cat "$TMP/$sig/results.csv" 2>/dev/null | wc -l)" -lt 8 ]; do
+    sleep 0.05; i=$((i + 1))
+  done
+  kill -"$sig" "$SWEEP_PID"
+  wait "$SWEEP_PID" 2>/dev/null
+  rc=$?
+  SWEEP_PID=""
+  rows=$(($(wc -l <"$TMP/$sig/results.csv") - 1))
+  if [ "$sig" = INT ]; then
+    check "SIGINT: exit 130 and says how to resume" \
+      sh -c "[ $rc -eq 130 ] && grep -q 'run the same command again to resume' '$TMP/$sig.err'"
+  else
+    check "SIGKILL: killed" [ "$rc" -eq 137 ]
+  fi
+  check "$sig: stopped part way ($rows of 60 rows)" sh -c "[ $rows -ge 1 ] && [ $rows -lt 60 ]"
+  "$FF" sweep "$TMP/long.pbtxt" --out "$TMP/$sig" --jobs 2 --no-plot >/dev/null 2>"$TMP/$sig.err2"
+  check "$sig: the rerun reuses the stored points" grep -q "already done; running" "$TMP/$sig.err2"
+  without_wall_time "$TMP/ref/results.csv" >"$TMP/ref.cut"
+  without_wall_time "$TMP/$sig/results.csv" >"$TMP/$sig.cut"
+  check "$sig: resumed results equal an uninterrupted sweep's" cmp -s "$TMP/ref.cut" "$TMP/$sig.cut"
+done
+
+# 5. A bad file: exit 2, one line with file:line:column.
+printf 'axis {\n  name: "d"\n  values: 1\n}\ncontrollers: "tunning"\n' >"$TMP/bad.pbtxt"
+"$FF" sweep "$TMP/bad.pbtxt" --out "$TMP/bad" >/dev/null 2>"$TMP/bad.err"
+check "bad file exits 2" [ $? -eq 2 ]
+check "bad file's message is located" \
+  grep -q "^ffteleop sweep: $TMP/bad.pbtxt:5:1: controllers = \"tunning\"" "$TMP/bad.err"
+check "nothing written for a bad file" [ ! -e "$TMP/bad" ]
+
+[ $fail -eq 0 ] && echo "all sweep checks passed"
+exit $fail
