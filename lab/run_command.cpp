@@ -103,6 +103,7 @@ int run_run_command(int argc, char** argv) {
       write_live_report(settings.out_dir, scenario, settings.live.link, runs, plot);
   if (!report.claim_table.empty()) std::cout << "\n" << report.claim_table << "\n";
   std::cout << "report: " << report.path << "\n";
+  if (!report.html_path.empty()) std::cout << "report: " << report.html_path << "\n";
   return 0;
 }
 

@@ -76,3 +76,5 @@ gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live
 ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME sweep_live COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_live_test.sh $<TARGET_FILE:ffteleop> 64)
+set_tests_properties(sweep_live PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
