@@ -11,6 +11,7 @@ endif()
 
 option(FFTELEOP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(FFTELEOP_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+option(FFTELEOP_BUILD_LIVE_TESTS "Build the DDS and live tests (labels dds, live)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
@@ -34,6 +35,7 @@ add_subdirectory(master)
 add_subdirectory(slave)
 add_subdirectory(netem)
 add_subdirectory(lab)
+add_subdirectory(deploy)
 
 enable_testing()
 add_subdirectory(tests)

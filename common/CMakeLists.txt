@@ -30,9 +30,9 @@ add_library(ffteleop_rt rt/realtime.cpp)
 target_include_directories(ffteleop_rt PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ffteleop_rt PUBLIC Threads::Threads PRIVATE ffteleop_warnings)
 
-add_library(ffteleop_cli cli/scenario_options.cpp cli/program_options.cpp)
+add_library(ffteleop_cli cli/scenario_options.cpp cli/program_options.cpp cli/network_cli.cpp)
 target_link_libraries(ffteleop_cli
-  PUBLIC ffteleop_scenario_io ffteleop_rt Boost::program_options
+  PUBLIC ffteleop_scenario_io ffteleop_rt ffteleop_dds_options Boost::program_options
   PRIVATE ffteleop_warnings)
 
 # Edges: DDS endpoints and crash-tolerant recordings.

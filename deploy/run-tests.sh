@@ -10,7 +10,7 @@ JOBS=$(nproc)
 
 if [ "${FFTELEOP_SKIP_SANITIZERS:-0}" != 1 ]; then
   BUILD_DIR="$ROOT/build-asan" "$ROOT/deploy/build.sh" \
-    -DFFTELEOP_SANITIZE=ON -DFFTELEOP_BUILD_BENCHMARKS=OFF
+    -DFFTELEOP_SANITIZE=ON -DFFTELEOP_BUILD_BENCHMARKS=OFF -DFFTELEOP_BUILD_LIVE_TESTS=OFF
   (cd "$ROOT/build-asan" &&
     ctest --output-on-failure --parallel "$JOBS" --timeout 900 -L 'unit|integration')
 fi

@@ -52,6 +52,10 @@ LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, Control
     slave_args.push_back("--rt");
     master_args.push_back("--rt");
   }
+  if (!settings.secure_dir.empty()) {
+    slave_args.insert(slave_args.end(), {"--secure", settings.secure_dir});
+    master_args.insert(master_args.end(), {"--secure", settings.secure_dir});
+  }
 
   if (settings.link) {
     run.netem_stats = (dir / "netem.json").string();
@@ -74,6 +78,9 @@ LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, Control
                                            "--stats-interval-s", "10"};
     // Above master and slave (80): a release must not wait behind their loops.
     if (settings.rt) netem_args.insert(netem_args.end(), {"--rt", "--rt-priority", "90"});
+    if (!settings.secure_dir.empty()) {
+      netem_args.insert(netem_args.end(), {"--secure", settings.secure_dir});
+    }
     group.start(
         {"netem", sibling_executable("ffteleop-netem"), netem_args, (dir / "netem.log").string()});
   }

@@ -20,6 +20,7 @@ struct LiveSettings {
   bool rt = false;
   double extra_timeout_s = 60.0;        // beyond the master's duration
   std::optional<LinkImpairments> link;  // nullopt: master and slave direct
+  std::string secure_dir;               // DDS Security for all three; empty: off
 };
 
 // Writes scenario.pbtxt, the recordings, netem.json and the logs into `dir`.

@@ -58,7 +58,9 @@ int run_run_command(int argc, char** argv) {
       "impairment slave -> master (default: 'delay <link.backward_delay_s>')")(
       "no-netem", "master and slave direct on one domain, no added delay (offline: zero delay)")(
       "rt", po::bool_switch(&settings.live.rt), "pass --rt to master, netem and slave")(
-      "no-plot", "skip the figures");
+      "secure", po::value(&settings.live.secure_dir),
+      "DDS Security for master, netem and slave with the material in DIR (made by "
+      "deploy/security/make-pki.sh DIR)")("no-plot", "skip the figures");
   scenario_options.add_to(options);
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(options).run(), vm);

@@ -28,8 +28,8 @@ int run(int argc, char** argv) {
   for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
     std::cerr << "ffteleop-master: warning: " << warning << "\n";
   }
-  dds::Participant participant({options.live.domain_id, options.live.dds_profiles,
-                                "ffteleop_participant_loopback", "ffteleop-master"});
+  dds::Participant participant({options.live.domain_id, options.live.dds_profiles, "",
+                                "ffteleop-master", options.live.network});
   dds::CommandWriter commands(participant);
   dds::StateReader states(participant);
   RecordingWriter recording(options.live.record_path, options.header(argc, argv));

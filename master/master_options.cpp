@@ -22,7 +22,7 @@ bool MasterOptions::parse(int argc, char** argv) {
       "wait-for-slave-ms", po::value(&wait_ms)->default_value(wait_ms),
       "how long to wait for a slave to match before giving up");
   scenario_options.add_to(options);
-  live.add_to(options, "master.rec");
+  live.add_to(options, "master.rec", "master");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-master", vm)) return false;
   live.validate();

@@ -33,8 +33,8 @@ int run(int argc, char** argv) {
   for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
     std::cerr << "ffteleop-slave: warning: " << warning << "\n";
   }
-  dds::Participant participant({options.live.domain_id, options.live.dds_profiles,
-                                "ffteleop_participant_loopback", "ffteleop-slave"});
+  dds::Participant participant({options.live.domain_id, options.live.dds_profiles, "",
+                                "ffteleop-slave", options.live.network});
   dds::CommandReader commands(participant);
   dds::StateWriter states(participant);
   RecordingWriter recording(options.live.record_path, options.header(argc, argv));

@@ -20,7 +20,7 @@ bool SlaveOptions::parse(int argc, char** argv) {
       "duration", po::value(&duration_s)->default_value(duration_s),
       "stop after this many seconds (0: run until SIGINT/SIGTERM)");
   scenario_options.add_to(options);
-  live.add_to(options, "slave.rec");
+  live.add_to(options, "slave.rec", "slave");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-slave", vm)) return false;
   live.validate();

@@ -47,6 +47,25 @@ if(CLANG_FORMAT)
 endif()
 ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core)
 
+
+ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)
+ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.cpp LIBS ffteleop_lab ffteleop_record)
+
+# The netem impairment engine (pure): grammar, distributions, loss models.
+add_subdirectory(netem)
+
+
+# Experiment files, sweep results store and progress text (lab).
+ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
+add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
+set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Everything over DDS or with real processes (labels dds and live). Off in the
+# sanitizer build, which runs only the unit and integration labels.
+if(FFTELEOP_BUILD_LIVE_TESTS)
+# Fast DDS on loopback: endpoints, QoS profiles, two processes.
+add_subdirectory(dds)
+
 # Live: real ffteleop-master / ffteleop-slave processes over Fast DDS on loopback.
 add_executable(live_test integration/live_test.cpp)
 target_link_libraries(live_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_main ffteleop_warnings)
@@ -54,14 +73,6 @@ target_compile_definitions(live_test PRIVATE
   FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>")
 add_dependencies(live_test ffteleop-slave ffteleop-master)
 gtest_discover_tests(live_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
-
-# Fast DDS on loopback: endpoints, QoS profiles, two processes.
-add_subdirectory(dds)
-ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)
-ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.cpp LIBS ffteleop_lab ffteleop_record)
-
-# The netem impairment engine (pure): grammar, distributions, loss models.
-add_subdirectory(netem)
 
 # Live through ffteleop-netem: master, netem and slave as three processes.
 add_executable(live_netem_test integration/live_netem_test.cpp)
@@ -72,9 +83,16 @@ target_compile_definitions(live_netem_test PRIVATE
 add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
 gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
 
-# Experiment files, sweep results store and progress text (lab).
-ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
-add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
-set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME sweep_live COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_live_test.sh $<TARGET_FILE:ffteleop> 64)
 set_tests_properties(sweep_live PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Issue #6: DDS Security on loopback, two hosts in network namespaces (root), install layout.
+add_test(NAME security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_test.sh
+  ${CMAKE_BINARY_DIR}/bin $<TARGET_FILE:dds_access_peer> 70)
+set_tests_properties(security PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+add_test(NAME two_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_host_test.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(two_host PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/install_test.sh ${CMAKE_BINARY_DIR} 82)
+set_tests_properties(install PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
+ffteleop_unit_test(network_options_test SOURCES unit/network_options_test.cpp LIBS ffteleop_cli)

@@ -8,7 +8,8 @@ namespace ffteleop {
 
 namespace po = boost::program_options;
 
-void LiveOptions::add_to(po::options_description& options, const std::string& default_record) {
+void LiveOptions::add_to(po::options_description& options, const std::string& default_record,
+                         const std::string& role) {
   record_path = default_record;
   options.add_options()("domain", po::value(&domain_id)->default_value(domain_id), "DDS domain id")(
       "dds-profiles", po::value(&dds_profiles),
@@ -20,9 +21,11 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
       "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
                                        "pin to this CPU (-1: no pinning)");
+  network_cli_.add_to(options, role);
 }
 
-void LiveOptions::validate() const {
+void LiveOptions::validate() {
+  network = network_cli_.resolve();
   if (record_path.empty()) {
     throw po::error("--record: expected a file name (the recording is how a run is checked)");
   }

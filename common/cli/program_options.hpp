@@ -4,6 +4,7 @@
 #include <boost/program_options.hpp>
 #include <string>
 
+#include "common/cli/network_cli.hpp"
 #include "common/rt/realtime.hpp"
 
 namespace ffteleop {
@@ -13,11 +14,17 @@ struct LiveOptions {
   std::string dds_profiles;  // empty: the installed/source default
   std::string record_path;   // never empty (validate())
   rt::RtOptions rt;
+  dds::NetworkOptions network;  // set by validate()
 
+  // `role`: "master" or "slave" (the default --identity).
   void add_to(boost::program_options::options_description& options,
-              const std::string& default_record);
-  // Throws boost::program_options::error on a value add_to() cannot check.
-  void validate() const;
+              const std::string& default_record, const std::string& role);
+  // After notify(); throws boost::program_options::error on a value add_to()
+  // cannot check.
+  void validate();
+
+ private:
+  NetworkCli network_cli_;
 };
 
 // Parses argv into vm with the given options; prints help and returns false

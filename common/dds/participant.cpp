@@ -1,14 +1,19 @@
 #include "common/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <filesystem>
 #include <mutex>
@@ -86,6 +91,89 @@ std::int32_t lowest_free_participant_id(const fdds::DomainParticipantQos& qos, i
   return -1;
 }
 
+namespace rtps = eprosima::fastrtps::rtps;
+
+rtps::Locator_t udpv4_locator(const std::string& address, std::uint32_t port) {
+  rtps::Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  rtps::IPLocator::setIPv4(locator, address);
+  locator.port = port;
+  return locator;
+}
+
+// The profile's UDPv4 transport (a copy: the profile keeps its own).
+eprosima::fastdds::rtps::UDPv4TransportDescriptor* own_udp_transport(
+    fdds::DomainParticipantQos& qos) {
+  for (auto& transport : qos.transport().user_transports) {
+    if (const auto* udp = dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+            transport.get())) {
+      auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+      transport = copy;
+      return copy.get();
+    }
+  }
+  return nullptr;
+}
+
+// NetworkOptions over the profile's QoS (README "Two hosts").
+void apply_network(const NetworkOptions& n, int domain_id, fdds::DomainParticipantQos& qos,
+                   const std::string& file, const std::string& profile) {
+  if (const auto problem = find_problem(n)) throw DdsError(*problem);
+  auto* udp = own_udp_transport(qos);
+  if (!n.interfaces.empty()) {
+    if (udp == nullptr) {
+      throw DdsError(where(file) + ": participant profile '" + profile +
+                     "' has no UDPv4 transport to restrict to --interface");
+    }
+    udp->interfaceWhiteList = n.interfaces;
+    // Fast DDS sends to a locator of this host over loopback: without it, a
+    // discovery server or netem on the same host would be unreachable.
+    if (std::find(n.interfaces.begin(), n.interfaces.end(), "127.0.0.1") == n.interfaces.end()) {
+      udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    }
+  }
+  auto& builtin = qos.wire_protocol().builtin;
+  if (n.discovery == Discovery::kUnicast) {
+    // The well-known discovery ports of participant ids 0 .. range-1 on each
+    // peer, as Fast DDS expands an initial peer without a port.
+    const std::uint32_t range = udp != nullptr ? udp->maxInitialPeersRange : 4;
+    const auto& port = qos.wire_protocol().port;
+    for (const std::string& peer : n.peers) {
+      for (std::uint32_t id = 0; id < range; ++id) {
+        builtin.initialPeersList.push_back(udpv4_locator(
+            peer, port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain_id) +
+                      port.offsetd1 + port.participantIDGain * id));
+      }
+    }
+  }
+  if (n.discovery == Discovery::kServer) {
+    builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+    rtps::RemoteServerAttributes server;
+    rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);  // `fastdds discovery -i 0`
+    server.metatrafficUnicastLocatorList.push_back(
+        udpv4_locator(n.server_address, static_cast<std::uint32_t>(n.server_port)));
+    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  }
+  if (!n.secure_dir.empty()) {
+    const std::string dir =
+        "file://" + std::filesystem::absolute(n.secure_dir).lexically_normal().string() + "/";
+    auto& properties = qos.properties().properties();
+    const std::pair<const char*, std::string> security[] = {
+        {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+        {"dds.sec.auth.builtin.PKI-DH.identity_ca", dir + "ca.crt"},
+        {"dds.sec.auth.builtin.PKI-DH.identity_certificate", dir + n.identity + ".crt"},
+        {"dds.sec.auth.builtin.PKI-DH.private_key", dir + n.identity + ".key"},
+        {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+        {"dds.sec.access.builtin.Access-Permissions.permissions_ca", dir + "ca.crt"},
+        {"dds.sec.access.builtin.Access-Permissions.governance", dir + "governance.p7s"},
+        {"dds.sec.access.builtin.Access-Permissions.permissions",
+         dir + "permissions-" + n.identity + ".p7s"},
+        {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+    };
+    for (const auto& [name, value] : security) properties.emplace_back(name, value);
+  }
+}
+
 }  // namespace
 
 std::string default_profiles_file() {
@@ -138,12 +226,15 @@ Participant::Participant(const ParticipantOptions& options)
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(where(file) + ": not a valid Fast DDS XML profile file (see Fast DDS's log)");
   }
+  const std::string profile = options.participant_profile.empty()
+                                  ? std::string(participant_profile_for(options.network.discovery))
+                                  : options.participant_profile;
   fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw DdsError(where(file) + ": no participant profile '" + options.participant_profile + "'");
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(where(file) + ": no participant profile '" + profile + "'");
   }
   if (!options.name.empty()) qos.name(options.name);
+  apply_network(options.network, options.domain_id, qos, file, profile);
   if (qos.wire_protocol().participant_id < 0) {
     qos.wire_protocol().participant_id = lowest_free_participant_id(qos, options.domain_id);
   }
@@ -156,8 +247,12 @@ Participant::Participant(const ParticipantOptions& options)
     held_ids.insert(core_->participant_id);
   }
   if (core_->participant == nullptr) {
-    throw DdsError(where(file) + ": participant profile '" + options.participant_profile +
+    throw DdsError(where(file) + ": participant profile '" + profile +
                    "' refused by Fast DDS on domain " + std::to_string(options.domain_id) +
+                   (options.network.secure_dir.empty()
+                        ? std::string()
+                        : " with DDS Security from " + options.network.secure_dir + " (identity '" +
+                              options.network.identity + "')") +
                    " (see Fast DDS's log)");
   }
 
@@ -171,8 +266,18 @@ Participant::Participant(const ParticipantOptions& options)
       detail::kCommandTopic, command_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   core_->state_topic = core_->participant->create_topic(
       detail::kStateTopic, state_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  // A discovery server introduces every client to every other, whatever its
+  // domain, so a writer on netem's master side would also match the slave's
+  // reader and bypass netem. A partition per domain keeps domains apart.
+  fdds::PublisherQos publisher_qos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (options.network.discovery == Discovery::kServer) {
+    const std::string partition = server_partition(options.domain_id);
+    publisher_qos.partition().push_back(partition.c_str());
+    subscriber_qos.partition().push_back(partition.c_str());
+  }
+  core_->publisher = core_->participant->create_publisher(publisher_qos);
+  core_->subscriber = core_->participant->create_subscriber(subscriber_qos);
   if (core_->command_topic == nullptr || core_->state_topic == nullptr ||
       core_->publisher == nullptr || core_->subscriber == nullptr) {
     throw DdsError(where(file) + ": cannot create the ffteleop topics, publisher or subscriber");

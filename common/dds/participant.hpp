@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/dds/network_options.hpp"
+
 namespace ffteleop::dds {
 
 // Every failure to set up DDS (bad profile file, unknown profile, entity
@@ -20,10 +22,14 @@ struct ParticipantOptions {
   int domain_id = 0;
   // Empty: default_profiles_file().
   std::string profiles_file;
-  std::string participant_profile = "ffteleop_participant_loopback";
+  // Empty: the profile of network.discovery (participant_profile_for()).
+  std::string participant_profile;
   // Participant name shown by DDS tools, e.g. "ffteleop-slave". Empty: the
   // profile's name.
   std::string name;
+  // Interfaces, peers, discovery server and security, applied over the
+  // profile (checked with find_problem(); a problem throws DdsError).
+  NetworkOptions network;
 };
 
 // $FFTELEOP_DDS_PROFILES if set and not empty; else

@@ -4,8 +4,13 @@
   Loaded by common/dds (ffteleop::dds::Participant); QoS lives here, not in
   code. Override the file with $FFTELEOP_DDS_PROFILES or ParticipantOptions.
 
-  Profiles:
-    ffteleop_participant_loopback   participant: UDPv4 on 127.0.0.1 only
+  Profiles (participants; chosen by the programs' discovery option, README "Two hosts"):
+    ffteleop_participant_loopback          this host only: UDPv4 on 127.0.0.1 (default)
+    ffteleop_participant_multicast         a LAN: SPDP multicast, UDPv4 on every interface
+                                           (or the interface option's whitelist)
+    ffteleop_participant_unicast           no multicast: announcements to the peer hosts
+    ffteleop_participant_discovery_client  a Fast DDS discovery server (discovery-server option)
+  and endpoints:
     ffteleop_command_writer/_reader  ffteleop/command (master -> slave)
     ffteleop_state_writer/_reader    ffteleop/state   (slave -> master)
 
@@ -47,6 +52,15 @@
           a lab run plus a DDS tool or two on one domain; 10 costs 10 small
           announcement datagrams per lease announcement, on loopback.
         -->
+        <maxInitialPeersRange>10</maxInitialPeersRange>
+      </transport_descriptor>
+      <!--
+        Real networks: UDPv4 on every interface; the programs' interface
+        option restricts it (the whitelist is set in code over this profile).
+      -->
+      <transport_descriptor>
+        <transport_id>ffteleop_udpv4</transport_id>
+        <type>UDPv4</type>
         <maxInitialPeersRange>10</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
@@ -119,6 +133,107 @@
               </period>
             </initialAnnouncements>
           </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
+      A LAN with multicast: the RTPS default discovery (SPDP on 239.255.0.1)
+      and unicast user data, over UDPv4 only (no shared memory, so that two
+      network namespaces on one machine really use their veth). Same lease
+      and announcement timing as the loopback profile.
+    -->
+    <participant profile_name="ffteleop_participant_multicast">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>ffteleop_udpv4</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>4</sec>
+              <nanosec>0</nanosec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>1</sec>
+              <nanosec>0</nanosec>
+            </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>5</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
+      No multicast (routed networks, clouds): listen for discovery on the
+      unicast port of every (whitelisted) interface, send no multicast, and
+      announce to the peer hosts (peer option), which ffteleop adds as initial peers at
+      the well-known ports of participant ids 0..9 of the domain.
+    -->
+    <participant profile_name="ffteleop_participant_unicast">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>ffteleop_udpv4</transport_id>
+        </userTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>0.0.0.0</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <discovery_config>
+            <leaseDuration>
+              <sec>4</sec>
+              <nanosec>0</nanosec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>1</sec>
+              <nanosec>0</nanosec>
+            </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>5</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
+      A Fast DDS discovery server (`fastdds discovery -i 0 -l ADDRESS -p PORT`,
+      Debian fastdds-tools): ffteleop makes the participant a CLIENT of the
+      server at the discovery-server option's ADDRESS:PORT (server id 0's GUID prefix).
+      Discovery then needs no multicast and no list of peers; DDS domains do
+      not separate participants of one server, the topics' readers and
+      writers still match by domain-independent topic name and type.
+    -->
+    <participant profile_name="ffteleop_participant_discovery_client">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>ffteleop_udpv4</transport_id>
+        </userTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>0.0.0.0</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
         </builtin>
       </rtps>
     </participant>

@@ -25,6 +25,7 @@
 #include <iostream>
 #include <optional>
 
+#include "common/cli/network_cli.hpp"
 #include "common/cli/program_options.hpp"
 #include "common/dds/endpoints.hpp"
 #include "common/rt/realtime.hpp"
@@ -53,6 +54,8 @@ struct NetemOptions {
   int wait_for_slave_ms = 0;
   rt::RtOptions rt;
   RelayImpairments impairments;
+  NetworkCli network_cli;
+  dds::NetworkOptions network;  // both sides
 
   bool parse(int argc, char** argv) {
     po::options_description options(
@@ -85,8 +88,10 @@ struct NetemOptions {
         "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
         "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
                                          "pin to this CPU (-1: no pinning)");
+    network_cli.add_to(options, "netem");
     po::variables_map vm;
     if (!parse_command_line(argc, argv, options, "ffteleop-netem", vm)) return false;
+    network = network_cli.resolve();
     if (master_domain == slave_domain) {
       throw po::error("--master-domain and --slave-domain must differ (both " +
                       std::to_string(master_domain) + "), or samples would bypass netem");
@@ -230,14 +235,14 @@ int run(int argc, char** argv) {
             << std::endl;
 
   // Slave side first; the master side once the slave has matched.
-  dds::Participant slave_side({options.slave_domain, options.dds_profiles,
-                               "ffteleop_participant_loopback", "ffteleop-netem-slave-side"});
+  dds::Participant slave_side({options.slave_domain, options.dds_profiles, "",
+                               "ffteleop-netem-slave-side", options.network});
   dds::CommandWriter command_out(slave_side);
   dds::StateReader state_in(slave_side, "ffteleop_netem_state_reader",
                             [&backward] { backward.on_data_available(); });
   if (!wait_for_slave(command_out, state_in, options)) return 0;
-  dds::Participant master_side({options.master_domain, options.dds_profiles,
-                                "ffteleop_participant_loopback", "ffteleop-netem-master-side"});
+  dds::Participant master_side({options.master_domain, options.dds_profiles, "",
+                                "ffteleop-netem-master-side", options.network});
   dds::StateWriter state_out(master_side);
   dds::CommandReader command_in(master_side, "ffteleop_netem_command_reader",
                                 [&forward] { forward.on_data_available(); });

@@ -25,3 +25,8 @@ if(FFTELEOP_SANITIZE)
 endif()
 gtest_discover_tests(dds_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS dds TIMEOUT 120 ENVIRONMENT "${FFTELEOP_DDS_TEST_ENV}")
+
+# A would-be operator for the DDS Security tests (tests/integration/security_test.sh).
+add_executable(dds_access_peer dds_access_peer.cpp)
+target_include_directories(dds_access_peer PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+target_link_libraries(dds_access_peer PRIVATE ffteleop_dds ffteleop_warnings)

@@ -30,6 +30,8 @@ struct LiveResult {
   std::string netem_stats;            // its --stats-json
 };
 
+constexpr double kPaperTestDuration_s = 30.0;
+
 class LiveNetemTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -110,16 +112,23 @@ double std_of(const std::vector<double>& v) {
   return std::sqrt(sum / static_cast<double>(v.size() - 1));
 }
 
-// The paper experiment: 0.1 s each way through netem, 0.2 s round trip.
+// The paper experiment: 0.1 s each way through netem, 0.2 s round trip. Its
+// first 30 s (kPaperTestDuration): rise, puncture, impact and the contact
+// force all happen by then; the full 60 s is the main job's (README), and
+// three controllers at 60 s would cost CI 1.5 min more.
 TEST_F(LiveNetemTest, PaperScenarioThroughNetemMatchesTheOfflineSimulatorWithTheSameDelays) {
-  const LinkImpairments link = link_impairments(scenario_, "delay 100ms", "delay 100ms");
+  Scenario scenario = scenario_;
+  scenario.simulation.duration_s = kPaperTestDuration_s;
+  const std::string duration = "simulation.duration_s=" + std::to_string(kPaperTestDuration_s);
+  const LinkImpairments link = link_impairments(scenario, "delay 100ms", "delay 100ms");
   for (const std::string controller : {"direct", "backstepping", "tuning"}) {
     SCOPED_TRACE(controller);
-    const LiveResult r = run(controller, "delay 100ms", "delay 100ms", {}, 60.6);
+    const LiveResult r =
+        run(controller, "delay 100ms", "delay 100ms", {duration}, kPaperTestDuration_s + 0.6);
     ASSERT_TRUE(r.analysis.metrics.has_value());
     const Metrics& live = *r.analysis.metrics;
     const Metrics offline =
-        Simulator(scenario_, *parse_controller_name(controller), offline_links(scenario_, link))
+        Simulator(scenario, *parse_controller_name(controller), offline_links(scenario, link))
             .run()
             .metrics;
     // The zero-delay test's tolerances (live_test.cpp), but for the impact
@@ -139,7 +148,7 @@ TEST_F(LiveNetemTest, PaperScenarioThroughNetemMatchesTheOfflineSimulatorWithThe
 
     const RunAnalysis& a = r.analysis;
     ASSERT_TRUE(a.forward_delay && a.backward_delay && a.round_trip);
-    EXPECT_GT(a.forward_delay->count, 55000u);
+    EXPECT_GT(a.forward_delay->count, 27000u);
     EXPECT_NEAR(a.forward_delay->p50_ms, 100.0, 1.0);
     EXPECT_NEAR(a.backward_delay->p50_ms, 100.0, 1.0);
     EXPECT_NEAR(a.round_trip->p50_ms, 200.0, 2.0);

@@ -179,16 +179,22 @@ TEST_F(LiveTest, KillMinus9OfTheSlaveIsReportedByTheMasterWithinItsDeadline) {
 
 // The paper scenario live, no added delay, each controller, against the
 // offline simulator with zero delay; round-trip times come from the echoes.
+// Its first 30 s: rise, puncture, impact and the contact force happen by then
+// (the full 60 s runs in the main job; here it would cost CI 1.5 min more).
 TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
-  const std::vector<std::string> no_delay = {"--set", "link.forward_delay_s=0", "--set",
-                                             "link.backward_delay_s=0"};
+  constexpr double kDuration_s = 30.0;
+  const std::vector<std::string> no_delay = {
+      "--set", "link.forward_delay_s=0",
+      "--set", "link.backward_delay_s=0",
+      "--set", "simulation.duration_s=" + std::to_string(kDuration_s)};
   Scenario offline_scenario = scenario_;
   offline_scenario.link.forward_delay_s = 0;
   offline_scenario.link.backward_delay_s = 0;
+  offline_scenario.simulation.duration_s = kDuration_s;
   for (const std::string controller : {"direct", "backstepping", "tuning"}) {
     SCOPED_TRACE(controller);
     std::vector<std::string> s_args = slave_args(controller, controller + "-slave.rec");
-    std::vector<std::string> m_args = master_args(controller + "-master.rec", 60.5);
+    std::vector<std::string> m_args = master_args(controller + "-master.rec", kDuration_s + 0.5);
     s_args.insert(s_args.end(), no_delay.begin(), no_delay.end());
     m_args.insert(m_args.end(), no_delay.begin(), no_delay.end());
     ChildProcess slave(s_args, path(controller + "-slave.log"));
@@ -221,7 +227,7 @@ TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
     near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.25);
     near("max_abs_fc_dot_nps", live.max_abs_fc_dot_nps, offline.max_abs_fc_dot_nps, 0.10);
     ASSERT_TRUE(a.round_trip.has_value());
-    EXPECT_GT(a.round_trip->count, 50000u);
+    EXPECT_GT(a.round_trip->count, 25000u);
     EXPECT_LT(a.round_trip->p50_ms, 5.0);
     std::cout << controller << ": RTT p50 " << a.round_trip->p50_ms << " ms, p99 "
               << a.round_trip->p99_ms << " ms\n";
