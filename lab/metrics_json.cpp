@@ -19,6 +19,24 @@ void field(std::string& out, const char* name, const std::optional<double>& valu
 
 }  // namespace
 
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (byte < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", byte);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 std::string metrics_to_json(ControllerKind controller, const std::string& scenario_name,
                             const Metrics& m) {
   std::string out = "{\"controller\": \"" + std::string(controller_name(controller)) + "\"";
@@ -37,15 +55,9 @@ std::string metrics_to_json(ControllerKind controller, const std::string& scenar
   field(out, "contact_time_s", m.contact_time_s);
   field(out, "duration_s", m.duration_s);
   field(out, "max_abs_velocity_mps", m.max_abs_velocity_mps);
-  // Scenario names come from our presets or user files: escape what JSON needs.
-  std::string escaped;
-  for (char ch : scenario_name) {
-    if (ch == '"' || ch == '\\') escaped += '\\';
-    if (static_cast<unsigned char>(ch) >= 0x20) escaped += ch;
-  }
   out += ", \"finite\": ";
   out += m.finite ? "true" : "false";
-  out += ", \"scenario\": \"" + escaped + "\"}";
+  out += ", \"scenario\": " + json_string(scenario_name) + "}";
   return out;
 }
 

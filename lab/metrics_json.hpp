@@ -8,6 +8,9 @@
 
 namespace ffteleop {
 
+// `text` as a JSON string literal, quotes included (control characters as \uXXXX).
+std::string json_string(const std::string& text);
+
 std::string metrics_to_json(ControllerKind controller, const std::string& scenario_name,
                             const Metrics& metrics);
 

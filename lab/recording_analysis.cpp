@@ -12,6 +12,7 @@
 #include "common/control/controller.hpp"
 #include "common/scenario/scenario_io.hpp"
 #include "common/scenario/scenario_proto.hpp"
+#include "lab/metrics_json.hpp"
 
 namespace ffteleop {
 
@@ -39,24 +40,6 @@ std::string json_number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto byte = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (byte < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", byte);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
 }
 
 std::string delay_json(const std::optional<DelayStats>& d) {

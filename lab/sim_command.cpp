@@ -108,13 +108,9 @@ ConfigurationResult run_configuration(const std::string& report_dir, std::string
 }
 
 std::string joined_command_line(int argc, char** argv) {
-  std::string line = "ffteleop";
-  for (int i = 0; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.find_first_of(" \"'$") != std::string::npos) arg = "'" + arg + "'";
-    line += " " + arg;
-  }
-  return line;
+  std::vector<std::string> words = {"ffteleop"};
+  words.insert(words.end(), argv, argv + argc);
+  return shell_join(words);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "lab/live_run.hpp"
 #include "lab/progress.hpp"
 #include "lab/recording_analysis.hpp"
+#include "lab/report.hpp"
 #include "lab/sweep_report.hpp"
 #include "lab/sweep_results.hpp"
 
@@ -216,13 +217,9 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
 }
 
 std::string joined(int argc, char** argv) {
-  std::string line = "ffteleop";
-  for (int i = 0; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.find_first_of(" \"'$|;&") != std::string::npos) arg = "'" + arg + "'";
-    line += " " + arg;
-  }
-  return line;
+  std::vector<std::string> words = {"ffteleop"};
+  words.insert(words.end(), argv, argv + argc);
+  return shell_join(words);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "common/scenario/scenario_schema.hpp"
 #include "idl/scenario.pb.h"
+#include "lab/metrics_json.hpp"
 
 namespace ffteleop {
 
@@ -39,24 +40,6 @@ std::string csv_field(const std::string& text) {
   if (plain) return text;
   std::string out = "\"";
   for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (byte < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", byte);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
   return out + "\"";
 }
 
@@ -224,24 +207,36 @@ std::string SweepTable::csv_header() const {
   return line;
 }
 
+namespace {
+
+enum class Format { kCsv, kJson };
+
+// One cell's value as CSV (RFC 4180, empty when absent) or JSON (null).
+std::string cell_text(const SweepTable::Cell& cell, Format format) {
+  return std::visit(
+      [&](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, double>) {
+          return number(v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return v ? "true" : "false";
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          return format == Format::kCsv ? csv_field(v) : json_string(v);
+        } else {
+          return format == Format::kCsv ? "" : "null";
+        }
+      },
+      cell.value);
+}
+
+}  // namespace
+
 std::string SweepTable::csv_row(const SweepPoint& point, const SweepOutcome& outcome) const {
   std::string line;
   bool first = true;
   for (const Cell& cell : cells(point, outcome)) {
-    if (!first) line += ",";
+    line += (first ? "" : ",") + cell_text(cell, Format::kCsv);
     first = false;
-    std::visit(
-        [&](const auto& v) {
-          using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, double>) {
-            line += number(v);
-          } else if constexpr (std::is_same_v<T, bool>) {
-            line += v ? "true" : "false";
-          } else if constexpr (std::is_same_v<T, std::string>) {
-            line += csv_field(v);
-          }
-        },
-        cell.value);
   }
   return line;
 }
@@ -249,21 +244,8 @@ std::string SweepTable::csv_row(const SweepPoint& point, const SweepOutcome& out
 std::string SweepTable::json_row(const SweepPoint& point, const SweepOutcome& outcome) const {
   std::string line;
   for (const Cell& cell : cells(point, outcome)) {
-    line += (line.empty() ? "" : ", ") + json_string(cell.name) + ": ";
-    std::visit(
-        [&](const auto& v) {
-          using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, double>) {
-            line += number(v);
-          } else if constexpr (std::is_same_v<T, bool>) {
-            line += v ? "true" : "false";
-          } else if constexpr (std::is_same_v<T, std::string>) {
-            line += json_string(v);
-          } else {
-            line += "null";
-          }
-        },
-        cell.value);
+    line +=
+        (line.empty() ? "" : ", ") + json_string(cell.name) + ": " + cell_text(cell, Format::kJson);
   }
   return line + "}";
 }
