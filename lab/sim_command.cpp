@@ -13,6 +13,7 @@
 #include "common/scenario/scenario_io.hpp"
 #include "common/sim/simulator.hpp"
 #include "lab/figures.hpp"
+#include "lab/html_report.hpp"
 #include "lab/link_impairments.hpp"
 #include "lab/metrics_json.hpp"
 #include "lab/report.hpp"
@@ -188,9 +189,10 @@ int run_sim_command(int argc, char** argv) {
           preset_scenario("paper-calibrated"), literal, link));
     }
     write_report(report_dir, configurations, joined_command_line(argc, argv));
+    const std::string html = write_html_report((fs::path(report_dir) / "report.md").string());
     std::cout << "\n"
               << claim_table_markdown(configurations) << "\nreport: " << report_dir
-              << "/report.md\n";
+              << "/report.md\nreport: " << html << "\n";
     return 0;
   }
 

@@ -4,12 +4,14 @@ set -u
 FF=$1
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-if ! /usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null; then
-  echo "skip: /usr/bin/python3 lacks matplotlib/numpy"; exit 77
+if ! /usr/bin/python3 -c 'import matplotlib, numpy, markdown' 2>/dev/null; then
+  echo "skip: /usr/bin/python3 lacks matplotlib/numpy/markdown"; exit 77
 fi
 "$FF" sim --controller all --report "$TMP/r" >"$TMP/out" 2>"$TMP/err" || { cat "$TMP/err"; exit 1; }
 fail=0
 grep -q "report: $TMP/r/report.md" "$TMP/out" || { echo "FAIL: no report path printed"; fail=1; }
+grep -q "report: $TMP/r/report.html" "$TMP/out" || { echo "FAIL: no HTML report path printed"; fail=1; }
+grep -q "<img" "$TMP/r/report.html" || { echo "FAIL: report.html has no figure"; fail=1; }
 grep -q "| puncture overshoot 50% less than A |" "$TMP/r/report.md" || { echo "FAIL: claim table"; fail=1; }
 grep -q "not reproduced" "$TMP/r/report.md" || { echo "FAIL: verdicts"; fail=1; }
 for config in paper paper-calibrated; do
