@@ -12,6 +12,8 @@ endif()
 option(FFTELEOP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(FFTELEOP_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
 option(FFTELEOP_BUILD_LIVE_TESTS "Build the DDS and live tests (labels dds, live)" ON)
+# libFuzzer targets (tests/fuzz, tests/fuzz/run-fuzzers.sh); needs clang.
+option(FFTELEOP_FUZZ "Build the libFuzzer targets, everything instrumented (clang only)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
@@ -19,6 +21,16 @@ find_package(Protobuf REQUIRED)
 # Warnings are errors on our own code only (generated code is exempt).
 add_library(ffteleop_warnings INTERFACE)
 target_compile_options(ffteleop_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(FFTELEOP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FFTELEOP_FUZZ needs clang: CXX=clang++ cmake -DFFTELEOP_FUZZ=ON ...")
+  endif()
+  # Coverage for libFuzzer plus ASan/UBSan in every library; the fuzz targets
+  # link the fuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(FFTELEOP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

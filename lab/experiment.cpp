@@ -19,7 +19,6 @@ namespace pb = google::protobuf;
 namespace {
 
 constexpr std::size_t kMaxAxisValues = 10'000;
-constexpr std::size_t kMaxPoints = 1'000'000;
 
 // Column names of the results that an axis must not shadow.
 const std::set<std::string>& reserved_names() {
@@ -175,7 +174,7 @@ std::string substitute_axes(const std::string& text, const std::vector<SweepAxis
   return out + text.substr(pos);
 }
 
-Experiment load_experiment(const std::string& path) {
+Experiment load_experiment(const std::string& path, std::size_t max_points) {
   config::Experiment proto;
   FileLocations where(path);
   read_text_format_file(path, proto, where.tree());
@@ -284,8 +283,8 @@ Experiment load_experiment(const std::string& path) {
       }
     }
     points *= axis.values.size();
-    if (points > kMaxPoints) {
-      fail(axis.where, "the sweep would have more than " + std::to_string(kMaxPoints) + " points");
+    if (points > max_points) {
+      fail(axis.where, "the sweep would have more than " + std::to_string(max_points) + " points");
     }
     e.axes.push_back(std::move(axis));
   }

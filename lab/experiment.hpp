@@ -43,8 +43,9 @@ struct Experiment {
 };
 
 // Reads and checks `path`. Throws ConfigError "<path>:<line>:<column>: <field>
-// ...: <reason>" for syntax errors, unknown fields and bad values.
-Experiment load_experiment(const std::string& path);
+// ...: <reason>" for syntax errors, unknown fields and bad values, and for a
+// sweep of more than `max_points` points (a million by default).
+Experiment load_experiment(const std::string& path, std::size_t max_points = 1'000'000);
 
 struct SweepPoint {
   std::size_t index = 0;  // position in expand_points()' order

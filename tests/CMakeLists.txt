@@ -15,6 +15,10 @@ ffteleop_unit_test(models_test SOURCES unit/models_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(backstepping_test SOURCES unit/backstepping_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(paper_scenario_test SOURCES unit/paper_scenario_test.cpp LIBS ffteleop_core)
 
+if(FFTELEOP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 if(FFTELEOP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

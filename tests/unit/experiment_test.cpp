@@ -207,6 +207,17 @@ TEST_F(ExperimentFile, MissingEmptyAndHugeFiles) {
   EXPECT_NE(error_of(std::string(2 << 20, '#')).find("larger than 1 MiB"), std::string::npos);
 }
 
+TEST_F(ExperimentFile, RefusesMorePointsThanAllowed) {
+  const std::string path = write(kDelaySweep);  // 4 delays x 2 controllers
+  EXPECT_EQ(load_experiment(path, 8).axes.size(), 1U);
+  try {
+    load_experiment(path, 7);
+    FAIL() << "8 points accepted with a limit of 7";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ":6:1: the sweep would have more than 7 points");
+  }
+}
+
 // --- results store ---------------------------------------------------------
 
 class Store : public ExperimentFile {
