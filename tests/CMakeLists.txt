@@ -100,3 +100,4 @@ add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/install_te
 set_tests_properties(install PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 ffteleop_unit_test(network_options_test SOURCES unit/network_options_test.cpp LIBS ffteleop_cli)
+ffteleop_unit_test(bad_files_test SOURCES unit/bad_files_test.cpp LIBS ffteleop_lab ffteleop_record)
