@@ -9,23 +9,11 @@ set -u
 BIN=${1:-build/bin}
 SECS=${2:-20}
 DOMAIN=$(( ($$ % 90) + 110 ))
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  # TERM, so `timeout` passes it on to the load it runs; then KILL leftovers.
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.2
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+. "$(dirname "$0")/bench_lib.sh"
 
 # Load the other core for the whole run, bounded in time.
-timeout $(( SECS * 8 + 120 )) taskset -c 1 sh -c 'while :; do :; done' &
-PIDS="$PIDS $!"
+load_cpu1 $(( SECS * 8 + 120 ))
 
-field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "n/a" }'; }
 
 for mode in "" "--rt"; do
   label=${mode:-"no-rt"}

@@ -11,20 +11,10 @@ BIN=${1:-build/bin}
 SECS=${2:-20}
 M=$(( ($$ % 80) + 110 ))
 S=$(( M + 1 ))
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.2
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+. "$(dirname "$0")/bench_lib.sh"
 
-timeout $(( SECS * 4 + 120 )) taskset -c 1 sh -c 'while :; do :; done' &
-PIDS="$PIDS $!"
+load_cpu1 $(( SECS * 4 + 120 ))
 
-field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 diff_us() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%+.1f", a - b }'; }
 json_field() { # json_field FILE DIRECTION OBJECT KEY
   /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]][sys.argv[3]][sys.argv[4]])" "$@"

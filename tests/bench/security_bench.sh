@@ -9,20 +9,9 @@ BIN=${1:-build/bin}
 SECS=${2:-20}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 DOMAIN=$(( ($$ % 90) + 110 ))
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.2
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+. "$(dirname "$0")/bench_lib.sh"
 "$ROOT/deploy/security/make-pki.sh" "$TMP/pki" >/dev/null 2>&1 || { echo "make-pki.sh failed"; exit 1; }
-timeout $(( SECS * 3 + 120 )) taskset -c 1 sh -c 'while :; do :; done' &
-PIDS="$PIDS $!"
-field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "n/a" }'; }
+load_cpu1 $(( SECS * 3 + 120 ))
 
 run() { # run LABEL [--secure DIR] -> recording_jitter's lines
   label=$1; shift
