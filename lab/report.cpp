@@ -252,4 +252,10 @@ void write_report(const std::string& dir, const std::vector<ConfigurationResult>
   if (!file) throw std::runtime_error(path + ": cannot write the report");
 }
 
+std::string lab_command_line(int argc, char** argv) {
+  std::vector<std::string> words = {"ffteleop"};
+  words.insert(words.end(), argv, argv + argc);
+  return shell_join(words);
+}
+
 }  // namespace ffteleop

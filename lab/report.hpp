@@ -43,6 +43,10 @@ std::vector<std::string> scenario_changes(const Scenario& s, const Scenario& bas
 // anything but letters, digits and -_./=:,+@% are single-quoted.
 std::string shell_join(const std::vector<std::string>& argv);
 
+// "ffteleop <subcommand> <args>", shell-quoted, from a subcommand's argc/argv
+// (argv[0] is the subcommand): what a report prints as its exact command.
+std::string lab_command_line(int argc, char** argv);
+
 // Writes dir/report.md; throws std::runtime_error on I/O failure.
 void write_report(const std::string& dir, const std::vector<ConfigurationResult>& configurations,
                   const std::string& command_line);

@@ -108,12 +108,6 @@ ConfigurationResult run_configuration(const std::string& report_dir, std::string
   return c;
 }
 
-std::string joined_command_line(int argc, char** argv) {
-  std::vector<std::string> words = {"ffteleop"};
-  words.insert(words.end(), argv, argv + argc);
-  return shell_join(words);
-}
-
 }  // namespace
 
 int run_sim_command(int argc, char** argv) {
@@ -188,7 +182,7 @@ int run_sim_command(int argc, char** argv) {
           "is *not* the paper's stated parameters.",
           preset_scenario("paper-calibrated"), literal, link));
     }
-    write_report(report_dir, configurations, joined_command_line(argc, argv));
+    write_report(report_dir, configurations, lab_command_line(argc, argv));
     const std::string html = write_html_report((fs::path(report_dir) / "report.md").string());
     std::cout << "\n"
               << claim_table_markdown(configurations) << "\nreport: " << report_dir

@@ -216,12 +216,6 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
   return true;
 }
 
-std::string joined(int argc, char** argv) {
-  std::vector<std::string> words = {"ffteleop"};
-  words.insert(words.end(), argv, argv + argc);
-  return shell_join(words);
-}
-
 }  // namespace
 
 int run_sweep_command(int argc, char** argv) {
@@ -332,7 +326,7 @@ int run_sweep_command(int argc, char** argv) {
   input.dir = out_dir;
   input.experiment = &experiment;
   input.mode = live ? "live" : "offline";
-  input.command_line = joined(argc, argv);
+  input.command_line = lab_command_line(argc, argv);
   input.plot = vm.count("no-plot") == 0;
   const SweepReport report = write_sweep_report(input);
   std::cout << "results: " << store.csv_path() << "\n"
