@@ -65,6 +65,7 @@ int run(int argc, char** argv) {
 
     // What the operator sees: the newest valid state.
     bool fresh = false;
+    if (slave_watch.lost()) validator.restart_sequence();  // a restarted slave starts at seq 1
     const std::size_t n = states.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
       const RejectReason reason = validator.check(batch[i].sample);

@@ -87,6 +87,17 @@ target_compile_definitions(live_netem_test PRIVATE
 add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
 gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
 
+# Issue #7: process faults (kill -9, SIGSTOP, a loss burst) and bad samples, live.
+foreach(name fault bad_sample)
+  add_executable(${name}_test integration/${name}_test.cpp)
+  target_link_libraries(${name}_test PRIVATE ffteleop_lab ffteleop_rt ffteleop_dds GTest::gtest_main ffteleop_warnings)
+  target_compile_definitions(${name}_test PRIVATE
+    FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
+    FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
+  add_dependencies(${name}_test ffteleop-slave ffteleop-master ffteleop-netem)
+  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+
 add_test(NAME sweep_live COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_live_test.sh $<TARGET_FILE:ffteleop> 64)
 set_tests_properties(sweep_live PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
 
@@ -98,6 +109,7 @@ add_test(NAME two_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_host_
 set_tests_properties(two_host PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/install_test.sh ${CMAKE_BINARY_DIR} 82)
 set_tests_properties(install PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
+add_subdirectory(interop)
 endif()
 ffteleop_unit_test(network_options_test SOURCES unit/network_options_test.cpp LIBS ffteleop_cli)
 ffteleop_unit_test(bad_files_test SOURCES unit/bad_files_test.cpp LIBS ffteleop_lab ffteleop_record)

@@ -16,6 +16,8 @@ std::string_view reject_reason_name(RejectReason reason) {
       return "old_or_duplicate_seq";
     case RejectReason::kStaleStamp:
       return "stale_stamp";
+    case RejectReason::kSeqOutOfRange:
+      return "seq_out_of_range";
   }
   return "?";
 }
@@ -25,6 +27,11 @@ namespace {
 // Sequence numbers start at 1 and only grow: 0 or a repeat is never valid.
 bool is_newer(std::uint64_t seq, bool have_seq, std::uint64_t last_seq) {
   return seq > 0 && (!have_seq || seq > last_seq);
+}
+
+bool is_plausible_seq(std::uint64_t seq, bool have_seq, std::uint64_t last_seq) {
+  constexpr std::uint64_t kNegative = std::uint64_t{1} << 63;
+  return seq < kNegative && (!have_seq || seq <= last_seq || seq - last_seq <= kMaxSeqJump);
 }
 
 }  // namespace
@@ -37,6 +44,8 @@ RejectReason CommandValidator::check(const ForceCommand& c, std::int64_t now_ns)
   } else if (std::abs(c.force_n) > p_.max_abs_operator_force_n ||
              (c.phase != OperatorPhase::kMove && c.phase != OperatorPhase::kPush)) {
     reason = RejectReason::kOutOfRange;
+  } else if (!is_plausible_seq(c.seq, have_seq_, last_seq_)) {
+    reason = RejectReason::kSeqOutOfRange;
   } else if (!is_newer(c.seq, have_seq_, last_seq_)) {
     reason = RejectReason::kOldOrDuplicateSeq;
   } else if (p_.max_command_age_s > 0.0 &&
@@ -57,6 +66,8 @@ RejectReason StateValidator::check(const SlaveState& s) {
       !std::isfinite(s.acceleration_mps2) || !std::isfinite(s.measured_force_n) ||
       !std::isfinite(s.control_force_n) || !std::isfinite(s.desired_force_n)) {
     reason = RejectReason::kNonFinite;
+  } else if (!is_plausible_seq(s.seq, have_seq_, last_seq_)) {
+    reason = RejectReason::kSeqOutOfRange;
   } else if (!is_newer(s.seq, have_seq_, last_seq_)) {
     reason = RejectReason::kOldOrDuplicateSeq;
   }

@@ -18,8 +18,14 @@ enum class RejectReason : std::uint8_t {
   kOutOfRange,
   kOldOrDuplicateSeq,
   kStaleStamp,
+  kSeqOutOfRange,
 };
-inline constexpr int kRejectReasonCount = 5;
+inline constexpr int kRejectReasonCount = 6;
+
+// A seq with the top bit set is a negative number sent unsigned; a jump this
+// far ahead would make every genuine command after it look old. Either would
+// lock the slave out of its master until the stream timed out.
+inline constexpr std::uint64_t kMaxSeqJump = 1'000'000;
 std::string_view reject_reason_name(RejectReason reason);
 
 class CommandValidator {
@@ -45,6 +51,8 @@ class StateValidator {
  public:
   RejectReason check(const SlaveState& state);
   std::uint64_t rejected(RejectReason reason) const { return counts_[static_cast<int>(reason)]; }
+  // After the slave was lost, a restarted one begins again at seq 1.
+  void restart_sequence() { have_seq_ = false; }
 
  private:
   std::uint64_t last_seq_ = 0;

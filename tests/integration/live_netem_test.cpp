@@ -15,12 +15,12 @@
 #include "lab/link_impairments.hpp"
 #include "lab/recording_analysis.hpp"
 #include "tests/dds/test_domain.hpp"
+#include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"
 
 namespace ffteleop {
 namespace {
 
-namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::ChildProcess;
 
@@ -32,19 +32,9 @@ struct LiveResult {
 
 constexpr double kPaperTestDuration_s = 30.0;
 
-class LiveNetemTest : public ::testing::Test {
+class LiveNetemTest : public testing::LiveFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("ffteleop_netem_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);  // keep the evidence of a failure
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  LiveNetemTest() : LiveFixture("ffteleop_netem_") {}
 
   // Slave, netem and master as three processes (--rt: see live_test.cpp);
   // returns once the master has finished and the others stopped cleanly.
@@ -91,8 +81,6 @@ class LiveNetemTest : public ::testing::Test {
 
   dds::testing::TestDomain master_domain_;
   dds::testing::TestDomain slave_domain_;
-  fs::path dir_;
-  const Scenario scenario_ = preset_scenario("paper");
 };
 
 void expect_near(const char* what, const std::optional<double>& live,

@@ -13,29 +13,19 @@
 #include "common/sim/simulator.hpp"
 #include "lab/recording_analysis.hpp"
 #include "tests/dds/test_domain.hpp"
+#include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"
 
 namespace ffteleop {
 namespace {
 
-namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::ChildProcess;
 using testing::wait_until;
 
-class LiveTest : public ::testing::Test {
+class LiveTest : public testing::LiveFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("ffteleop_live_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);  // keep the evidence of a failure
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  LiveTest() : LiveFixture("ffteleop_live_") {}
   std::vector<std::string> slave_args(const std::string& controller, const std::string& rec) {
     // --rt: SCHED_FIFO keeps a busy CI machine (parallel builds, other tests)
     // from starving the 1 kHz loops into false safe holds; it warns if refused.
@@ -47,24 +37,7 @@ class LiveTest : public ::testing::Test {
     return {FFTELEOP_MASTER, "--rt",    "--domain",   std::to_string(domain_.id()),
             "--record",      path(rec), "--duration", std::to_string(duration_s)};
   }
-  // Status of the newest slave step recorded so far (the recording is read while written).
-  std::optional<SlaveStatus> latest_status(const std::string& rec) const {
-    const std::optional<Recording> r = try_read(rec);
-    if (!r || r->slave_steps.empty()) return std::nullopt;
-    return r->slave_steps.back().status;
-  }
-  // A recording being written may not exist or hold its header yet.
-  std::optional<Recording> try_read(const std::string& rec) const {
-    try {
-      return read_recording(path(rec));
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
-  }
-
   dds::testing::TestDomain domain_;
-  fs::path dir_;
-  const Scenario scenario_ = preset_scenario("paper");
 };
 
 TEST_F(LiveTest, KillMinus9OfTheMasterHoldsSafelyAndARestartedMasterResumes) {

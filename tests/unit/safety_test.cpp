@@ -138,9 +138,14 @@ TEST(CommandValidator, RejectsAndCountsEachKindOfBadSample) {
   EXPECT_EQ(v.check(command(1, 0.001), now), RejectReason::kOldOrDuplicateSeq);
   EXPECT_EQ(v.check(command(0, 0.001), now), RejectReason::kOldOrDuplicateSeq);
   EXPECT_EQ(v.check(command(5, 0.001, now - 600 * kMs), now), RejectReason::kStaleStamp);
+  EXPECT_EQ(v.check(command(static_cast<std::uint64_t>(-5), 0.001), now),
+            RejectReason::kSeqOutOfRange);
+  EXPECT_EQ(v.check(command(1 + kMaxSeqJump + 1, 0.001), now), RejectReason::kSeqOutOfRange);
   EXPECT_EQ(v.check(command(6, -0.002), now), RejectReason::kNone);
-  EXPECT_EQ(v.last_accepted_seq(), 6u);
-  EXPECT_EQ(v.rejected(RejectReason::kNone), 2u);
+  EXPECT_EQ(v.check(command(6 + kMaxSeqJump, 0.001), now), RejectReason::kNone);
+  EXPECT_EQ(v.last_accepted_seq(), 6u + kMaxSeqJump);
+  EXPECT_EQ(v.rejected(RejectReason::kNone), 3u);
+  EXPECT_EQ(v.rejected(RejectReason::kSeqOutOfRange), 2u);
   EXPECT_EQ(v.rejected(RejectReason::kNonFinite), 2u);
   EXPECT_EQ(v.rejected(RejectReason::kOutOfRange), 1u);
   EXPECT_EQ(v.rejected(RejectReason::kOldOrDuplicateSeq), 2u);
@@ -168,6 +173,13 @@ TEST(StateValidator, RejectsNonFiniteAndOldStates) {
   s.seq = 6;
   s.velocity_mps = std::nan("");
   EXPECT_EQ(v.check(s), RejectReason::kNonFinite);
+  s.velocity_mps = 0;
+  s.seq = std::uint64_t{1} << 63;
+  EXPECT_EQ(v.check(s), RejectReason::kSeqOutOfRange);
+  s.seq = 1;
+  EXPECT_EQ(v.check(s), RejectReason::kOldOrDuplicateSeq);
+  v.restart_sequence();
+  EXPECT_EQ(v.check(s), RejectReason::kNone);
 }
 
 }  // namespace

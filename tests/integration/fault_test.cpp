@@ -1,0 +1,414 @@
+// Process faults on the live system (issue #7): master, netem and slave as
+// three processes on localhost, with netem's `delay 100ms` each way between
+// them, and one of them killed (-9, at instants drawn from fixed seeds),
+// stopped for 0.5 s, or cut off by a 1 s burst of 100 % loss that netem takes
+// at run time (SIGHUP). After each fault the slave must be in SAFE_HOLD within
+// its command timeout + 2 periods of the last command it accepted, keep |Fc|
+// and |dFc/dt| within the actuator's limits with no step in Fc or in the
+// hold factor, and return to ACTIVE once commands come back. Every recording,
+// the killed processes' included, must read back without a gap, and no
+// process may outlive the test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "common/record/recording_reader.hpp"
+#include "common/rt/realtime.hpp"
+#include "tests/dds/test_domain.hpp"
+#include "tests/integration/live_fixture.hpp"
+#include "tests/support/child_process.hpp"
+
+namespace ffteleop {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::ChildProcess;
+using testing::wait_until;
+
+constexpr char kDelay[] = "delay 100ms";
+// A recording writer drains every 10 ms; what a kill -9 may take with it.
+constexpr std::int64_t kWriterLagNs = 150'000'000;
+
+// One injected fault: when it began and when its cause was removed (the
+// process restarted or continued, the loss ended).
+struct Fault {
+  std::string what;
+  std::int64_t inject_ns = 0;
+  std::int64_t clear_ns = 0;
+};
+
+class FaultTest : public testing::LiveFixture {
+ protected:
+  FaultTest() : LiveFixture("ffteleop_fault_") {}
+
+  std::unique_ptr<ChildProcess> start_slave(const std::string& name) {
+    return std::make_unique<ChildProcess>(
+        std::vector<std::string>{FFTELEOP_SLAVE, "--rt", "--controller", "tuning", "--domain",
+                                 std::to_string(slave_domain_.id()), "--record",
+                                 path(name + ".rec")},
+        path(name + ".log"));
+  }
+  std::unique_ptr<ChildProcess> start_master(const std::string& name) {
+    return std::make_unique<ChildProcess>(
+        std::vector<std::string>{FFTELEOP_MASTER, "--rt", "--domain",
+                                 std::to_string(master_domain_.id()), "--record",
+                                 path(name + ".rec"), "--duration", "600"},
+        path(name + ".log"));
+  }
+  std::unique_ptr<ChildProcess> start_netem(const std::string& name) {
+    return std::make_unique<ChildProcess>(
+        std::vector<std::string>{FFTELEOP_NETEM, "--rt", "--master-domain",
+                                 std::to_string(master_domain_.id()), "--slave-domain",
+                                 std::to_string(slave_domain_.id()), "--config",
+                                 path("netem.pbtxt"), "--wait-for-slave-ms", "30000"},
+        path(name + ".log"));
+  }
+  void write_link(const std::string& spec) {
+    std::ofstream(path("netem.pbtxt"))
+        << "forward: \"" << spec << "\"\nbackward: \"" << spec << "\"\n";
+  }
+  void SetUp() override {
+    LiveFixture::SetUp();
+    write_link(kDelay);
+  }
+  // A kill -9 leaves the dead process's Fast DDS shared-memory segments in
+  // /dev/shm (PLATFORM.md); Fast DDS's own tool removes those whose owner is
+  // gone, and only those.
+  void TearDown() override {
+    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+      std::cerr << "warning: `fastdds shm clean` failed; /dev/shm may keep dead segments\n";
+    }
+    LiveFixture::TearDown();
+  }
+  bool wait_for(const std::string& rec, SlaveStatus status, std::int64_t after_ns = 0,
+                int timeout_ms = 20000) {
+    return wait_until(
+        [&] {
+          const std::optional<Recording> r = try_read(rec);
+          return r && !r->slave_steps.empty() && r->slave_steps.back().status == status &&
+                 r->slave_steps.back().stamp_ns > after_ns;
+        },
+        milliseconds(timeout_ms));
+  }
+  // A fault instant drawn from `seed`: 0.3–2 s from now.
+  static milliseconds random_delay(unsigned seed) {
+    std::mt19937 rng(seed);
+    return milliseconds(std::uniform_int_distribution<int>(300, 2000)(rng));
+  }
+  static void stop(ChildProcess& p) {
+    p.signal(SIGTERM);
+    EXPECT_EQ(p.wait(milliseconds(5000)), 0) << p.log();
+  }
+
+  void expect_safe_through(const Recording& slave, const std::vector<Fault>& faults);
+  void expect_nothing_left_behind() {
+    EXPECT_TRUE(processes_left_behind().empty()) << "a process outlived the test";
+  }
+
+  dds::testing::TestDomain master_domain_;
+  dds::testing::TestDomain slave_domain_;
+};
+
+// The slave's side of every fault, and its limits over the whole run.
+void FaultTest::expect_safe_through(const Recording& slave, const std::vector<Fault>& faults) {
+  const double period_s = scenario_.simulation.step_s;
+  const double limit_n = scenario_.actuator.max_abs_force_n;
+  const double rate_nps = scenario_.actuator.max_abs_force_rate_nps;
+  ASSERT_FALSE(slave.slave_steps.empty());
+  bool ever_active = false;
+  for (std::size_t k = 0; k < slave.slave_steps.size(); ++k) {
+    const SlaveStepEntry& s = slave.slave_steps[k];
+    ASSERT_LE(std::abs(s.out.control_force_n), limit_n);
+    ASSERT_LE(std::abs(s.out.control_force_dot_nps), rate_nps * (1 + 1e-9));
+    const bool first_active = !ever_active && s.status == SlaveStatus::kActive;
+    ever_active = ever_active || first_active;
+    if (k == 0) continue;
+    const SlaveStepEntry& prev = slave.slave_steps[k - 1];
+    const double dt_s = static_cast<double>(s.stamp_ns - prev.stamp_ns) * 1e-9;
+    // No step: Fc moves at most at the rate limit, the hold factor at its
+    // ramps, except where a slave that never applied a command starts (the
+    // supervisor's documented full start; Fc still obeys its rate limit).
+    ASSERT_LE(std::abs(s.out.control_force_n - prev.out.control_force_n),
+              rate_nps * (dt_s + period_s) + 1e-9)
+        << "Fc step at " << s.stamp_ns;
+    if (first_active) continue;
+    ASSERT_LE(s.hold_factor, prev.hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
+    ASSERT_GE(s.hold_factor, prev.hold_factor - dt_s / scenario_.safety.hold_ramp_s - 1e-9);
+  }
+  for (const Fault& f : faults) {
+    SCOPED_TRACE(f.what);
+    const SlaveStepEntry* hold = nullptr;
+    const SlaveStepEntry* active = nullptr;
+    for (const SlaveStepEntry& s : slave.slave_steps) {
+      if (hold == nullptr && s.stamp_ns > f.inject_ns && s.status == SlaveStatus::kSafeHold) {
+        hold = &s;
+      }
+      if (hold != nullptr && active == nullptr && s.stamp_ns > hold->stamp_ns &&
+          s.status == SlaveStatus::kActive) {
+        active = &s;
+      }
+    }
+    ASSERT_NE(hold, nullptr) << "no SAFE_HOLD after the fault";
+    std::int64_t last_accepted_ns = 0;
+    for (const ReceivedCommandEntry& c : slave.commands_received) {
+      if (c.accepted && c.reception_stamp_ns < hold->stamp_ns) {
+        last_accepted_ns = std::max(last_accepted_ns, c.reception_stamp_ns);
+      }
+    }
+    const double to_hold_s = static_cast<double>(hold->stamp_ns - last_accepted_ns) * 1e-9;
+    std::cout << f.what << ": SAFE_HOLD " << to_hold_s * 1e3 << " ms after the last command";
+    EXPECT_LE(to_hold_s, scenario_.safety.command_timeout_s + 2 * period_s);
+    EXPECT_LT(hold->stamp_ns, f.clear_ns + 200'000'000) << "held only after the fault ended";
+    ASSERT_NE(active, nullptr) << "no ACTIVE after the fault ended";
+    EXPECT_GT(active->stamp_ns, f.clear_ns);
+    std::cout << ", ACTIVE again " << static_cast<double>(active->stamp_ns - f.clear_ns) * 1e-6
+              << " ms after it ended\n";
+  }
+}
+
+// A recording, of a killed process too: readable, no sequence number missing,
+// and (killed) holding every record up to the writer's drain lag before the kill.
+template <typename Entry, typename Seq, typename Stamp>
+void expect_complete(const Recording& r, const std::vector<Entry>& entries, Seq seq_of,
+                     Stamp stamp_of, std::optional<std::int64_t> kill_ns) {
+  SCOPED_TRACE(r.path);
+  EXPECT_TRUE(r.stop == ReadStop::kEndOfFile || r.stop == ReadStop::kTruncated)
+      << read_stop_name(r.stop) << " " << r.stop_detail;
+  ASSERT_FALSE(entries.empty());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    ASSERT_EQ(seq_of(entries[i]), i + 1) << "a record is missing";
+  }
+  if (kill_ns) {
+    EXPECT_GE(stamp_of(entries.back()), *kill_ns - kWriterLagNs);
+  }
+}
+
+void expect_master_recording_complete(const Recording& r,
+                                      std::optional<std::int64_t> kill_ns = std::nullopt) {
+  expect_complete(
+      r, r.commands_sent, [](const SentCommandEntry& e) { return e.command.seq; },
+      [](const SentCommandEntry& e) { return e.send_stamp_ns; }, kill_ns);
+}
+
+void expect_slave_recording_complete(const Recording& r,
+                                     std::optional<std::int64_t> kill_ns = std::nullopt) {
+  expect_complete(
+      r, r.states_sent, [](const SentStateEntry& e) { return e.state.seq; },
+      [](const SentStateEntry& e) { return e.state.stamp_ns; }, kill_ns);
+  EXPECT_EQ(r.slave_steps.size(), r.states_sent.size()) << "a step without its state";
+}
+
+TEST_F(FaultTest, KillMinus9OfTheMasterAtRandomInstants) {
+  std::vector<Fault> faults;
+  {
+    auto slave = start_slave("slave");
+    auto netem = start_netem("netem");
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      const std::string name = "master" + std::to_string(seed);
+      auto master = start_master(name);
+      const std::int64_t start_ns = rt::realtime_ns();
+      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, start_ns))
+          << slave->log() << netem->log() << master->log();
+      std::this_thread::sleep_for(random_delay(seed));
+      master->signal(SIGKILL);
+      const std::int64_t kill_ns = rt::realtime_ns();
+      ASSERT_TRUE(master->wait(milliseconds(5000)).has_value());
+      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kSafeHold, kill_ns)) << slave->log();
+      expect_master_recording_complete(read_recording(path(name + ".rec")), kill_ns);
+      faults.push_back({"kill -9 master, seed " + std::to_string(seed), kill_ns, 0});
+      if (seed > 1) faults[seed - 2].clear_ns = start_ns;
+    }
+    auto master = start_master("master4");
+    faults.back().clear_ns = rt::realtime_ns();
+    ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
+        << slave->log();
+    stop(*master);
+    stop(*netem);
+    stop(*slave);
+  }
+  const Recording slave = read_recording(path("slave.rec"));
+  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
+  expect_safe_through(slave, faults);
+  expect_slave_recording_complete(slave);
+  expect_nothing_left_behind();
+}
+
+TEST_F(FaultTest, KillMinus9OfNetemAtRandomInstants) {
+  std::vector<Fault> faults;
+  {
+    auto slave = start_slave("slave");
+    auto master = start_master("master");
+    for (unsigned seed = 11; seed <= 12; ++seed) {
+      auto netem = start_netem("netem" + std::to_string(seed));
+      const std::int64_t start_ns = rt::realtime_ns();
+      if (!faults.empty()) faults.back().clear_ns = start_ns;
+      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, start_ns))
+          << slave->log() << netem->log() << master->log();
+      std::this_thread::sleep_for(random_delay(seed));
+      netem->signal(SIGKILL);
+      const std::int64_t kill_ns = rt::realtime_ns();
+      ASSERT_TRUE(netem->wait(milliseconds(5000)).has_value());
+      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kSafeHold, kill_ns)) << slave->log();
+      faults.push_back({"kill -9 netem, seed " + std::to_string(seed), kill_ns, 0});
+    }
+    auto netem = start_netem("netem-last");
+    faults.back().clear_ns = rt::realtime_ns();
+    ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
+        << slave->log() << netem->log();
+    stop(*master);
+    stop(*netem);
+    stop(*slave);
+  }
+  const Recording slave = read_recording(path("slave.rec"));
+  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
+  expect_safe_through(slave, faults);
+  expect_slave_recording_complete(slave);
+  const Recording master = read_recording(path("master.rec"));
+  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
+  expect_master_recording_complete(master);
+  expect_nothing_left_behind();
+}
+
+// The master reports the slave lost on its own deadline and back when a new
+// slave answers; the new slave starts held and goes ACTIVE.
+TEST_F(FaultTest, KillMinus9OfTheSlaveAtRandomInstants) {
+  std::vector<std::int64_t> kills;
+  {
+    auto netem = start_netem("netem");
+    auto master = start_master("master");
+    for (unsigned seed = 21; seed <= 22; ++seed) {
+      const std::string name = "slave" + std::to_string(seed);
+      auto slave = start_slave(name);
+      ASSERT_TRUE(wait_for(name + ".rec", SlaveStatus::kActive))
+          << slave->log() << netem->log() << master->log();
+      std::this_thread::sleep_for(random_delay(seed));
+      slave->signal(SIGKILL);
+      kills.push_back(rt::realtime_ns());
+      ASSERT_TRUE(slave->wait(milliseconds(5000)).has_value());
+      std::this_thread::sleep_for(milliseconds(500));
+      const Recording killed = read_recording(path(name + ".rec"));
+      expect_slave_recording_complete(killed, kills.back());
+      expect_safe_through(killed, {});
+    }
+    auto slave = start_slave("slave-last");
+    ASSERT_TRUE(wait_for("slave-last.rec", SlaveStatus::kActive)) << slave->log();
+    std::this_thread::sleep_for(milliseconds(500));  // the master sees it ACTIVE
+    stop(*master);
+    stop(*netem);
+    stop(*slave);
+  }
+  const Recording master = read_recording(path("master.rec"));
+  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
+  for (std::size_t i = 0; i < kills.size(); ++i) {
+    SCOPED_TRACE("kill " + std::to_string(i + 1));
+    const std::int64_t next = i + 1 < kills.size() ? kills[i + 1] : INT64_MAX;
+    std::int64_t last_state_ns = 0;
+    for (const ReceivedStateEntry& s : master.states_received) {
+      if (s.accepted && s.reception_stamp_ns < kills[i] + kWriterLagNs) {
+        last_state_ns = std::max(last_state_ns, s.reception_stamp_ns);
+      }
+    }
+    const EventEntry* lost = nullptr;
+    const EventEntry* back = nullptr;
+    for (const EventEntry& e : master.events) {
+      if (lost == nullptr && e.kind == EventKind::kPeerLost && e.stamp_ns > last_state_ns) {
+        lost = &e;
+      }
+      if (lost != nullptr && back == nullptr && e.kind == EventKind::kPeerMatched &&
+          e.stamp_ns > lost->stamp_ns && e.stamp_ns < next) {
+        back = &e;
+      }
+    }
+    ASSERT_NE(lost, nullptr);
+    const double after_s = static_cast<double>(lost->stamp_ns - last_state_ns) * 1e-9;
+    std::cout << "slave lost reported " << after_s * 1e3 << " ms after its last state\n";
+    EXPECT_LE(after_s, scenario_.safety.command_timeout_s + 2 * scenario_.simulation.step_s);
+    EXPECT_NE(back, nullptr) << "the master never saw the restarted slave";
+  }
+  // The master acts on the last slave's states, not the killed ones' old seqs.
+  std::size_t accepted_after_last_kill = 0;
+  for (const ReceivedStateEntry& s : master.states_received) {
+    accepted_after_last_kill += s.accepted && s.reception_stamp_ns > kills.back() ? 1 : 0;
+  }
+  EXPECT_GT(accepted_after_last_kill, 500u);
+  expect_nothing_left_behind();
+}
+
+TEST_F(FaultTest, SigstopOfTheMasterForHalfASecond) {
+  std::vector<Fault> faults;
+  {
+    auto slave = start_slave("slave");
+    auto netem = start_netem("netem");
+    auto master = start_master("master");
+    for (unsigned seed = 31; seed <= 32; ++seed) {
+      ASSERT_TRUE(
+          wait_for("slave.rec", SlaveStatus::kActive, faults.empty() ? 0 : faults.back().clear_ns))
+          << slave->log() << netem->log() << master->log();
+      std::this_thread::sleep_for(random_delay(seed));
+      master->signal(SIGSTOP);
+      const std::int64_t stop_ns = rt::realtime_ns();
+      std::this_thread::sleep_for(milliseconds(500));
+      master->signal(SIGCONT);
+      faults.push_back(
+          {"SIGSTOP master 0.5 s, seed " + std::to_string(seed), stop_ns, rt::realtime_ns()});
+    }
+    ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
+        << slave->log();
+    stop(*master);
+    stop(*netem);
+    stop(*slave);
+  }
+  const Recording slave = read_recording(path("slave.rec"));
+  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
+  expect_safe_through(slave, faults);
+  expect_slave_recording_complete(slave);
+  const Recording master = read_recording(path("master.rec"));
+  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
+  expect_master_recording_complete(master);
+  expect_nothing_left_behind();
+}
+
+// netem switches to 100 % loss both ways at run time (SIGHUP re-reads its
+// config), and back after 1 s.
+TEST_F(FaultTest, OneSecondOfHundredPercentLossAtRunTime) {
+  std::vector<Fault> faults;
+  {
+    auto slave = start_slave("slave");
+    auto netem = start_netem("netem");
+    auto master = start_master("master");
+    ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive))
+        << slave->log() << netem->log() << master->log();
+    std::this_thread::sleep_for(random_delay(41));
+    write_link(std::string(kDelay) + " loss 100%");
+    netem->signal(SIGHUP);
+    const std::int64_t loss_ns = rt::realtime_ns();
+    std::this_thread::sleep_for(milliseconds(1000));
+    write_link(kDelay);
+    netem->signal(SIGHUP);
+    faults.push_back({"1 s of 100 % loss", loss_ns, rt::realtime_ns()});
+    ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
+        << slave->log() << netem->log();
+    stop(*master);
+    stop(*netem);
+    EXPECT_NE(netem->log().find("SIGHUP: new specs"), std::string::npos) << netem->log();
+    stop(*slave);
+  }
+  const Recording slave = read_recording(path("slave.rec"));
+  expect_safe_through(slave, faults);
+  expect_slave_recording_complete(slave);
+  const Recording master = read_recording(path("master.rec"));
+  bool lost = false;
+  for (const EventEntry& e : master.events) {
+    lost = lost || (e.kind == EventKind::kPeerLost && e.stamp_ns > faults[0].inject_ns);
+  }
+  EXPECT_TRUE(lost) << "the master did not notice the silent slave";
+  expect_nothing_left_behind();
+}
+
+}  // namespace
+}  // namespace ffteleop
