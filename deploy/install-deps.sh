@@ -10,6 +10,7 @@ PACKAGES="
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  cyclonedds-dev cyclonedds-tools
   python3-matplotlib python3-numpy python3-markdown
   clang-format
 "
