@@ -8,11 +8,29 @@ std::string where(const SpecContext& context, std::size_t line, std::size_t colu
   return out + "column " + std::to_string(column);
 }
 
+// The word as the message shows it: non-printable bytes escaped, and cut, so
+// that a megabyte of garbage gives a line a person can read.
+std::string shown(std::string_view word) {
+  constexpr std::size_t kMaxShown = 40;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < word.size() && i < kMaxShown; ++i) {
+    const auto c = static_cast<unsigned char>(word[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += std::string("\\x") + kHex[c >> 4] + kHex[c & 15];
+    }
+  }
+  if (word.size() > kMaxShown) out += "... (" + std::to_string(word.size()) + " bytes)";
+  return out;
+}
+
 std::string message(const SpecContext& context, std::size_t word_number, const Word* word,
                     const std::string& problem) {
   std::string out = context.lead + " word " + std::to_string(word_number) + " ";
   if (word != nullptr) {
-    out += "'" + std::string(word->text) + "' (" + where(context, word->line, word->column) + ")";
+    out += "'" + shown(word->text) + "' (" + where(context, word->line, word->column) + ")";
   } else {
     out +=
         "(" + context.end_name + ", " + where(context, context.end.line, context.end.column) + ")";

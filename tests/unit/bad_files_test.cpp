@@ -17,6 +17,8 @@
 #include "common/record/recording_writer.hpp"
 #include "common/scenario/scenario_io.hpp"
 #include "lab/experiment.hpp"
+#include "netem/engine/schedule.hpp"
+#include "netem/engine/spec_error.hpp"
 #include "netem/engine/trace_replay.hpp"
 #include "netem/relay/relay_config.hpp"
 
@@ -158,6 +160,59 @@ TEST_F(BadFiles, ACutRecordingKeepsEveryCompleteRecordAndSaysWhereItStopped) {
     EXPECT_NE(reader.stop_reason(), ReadStop::kNone);
     EXPECT_LE(reader.stop_offset(), cut) << "stopped inside the file";
     EXPECT_FALSE(reader.stop_detail().empty());
+  }
+}
+
+// netem specs as they come from a command line or a config: huge, binary,
+// overflowing, out of range. Each gives a SpecError of one short line, or
+// parses where it is right to.
+TEST(BadNetemSpecs, EachGivesOneShortSpecErrorOrParses) {
+  std::string many_steps;
+  for (int i = 0; i < 20000; ++i) many_steps += std::to_string(i) + "s delay 1ms; ";
+  const std::vector<std::pair<std::string, bool>> specs = {
+      // spec, parses
+      {"", true},
+      {std::string(1 << 20, 'x'), false},
+      {std::string("delay 100ms\0loss 5%", 20), false},
+      {"\xff\xfe\x80 delay", false},
+      {"delay " + std::string(400, '9') + "ms", false},
+      {"delay 1e999ms", false},
+      {"delay -5ms", false},
+      {"delay nanms", false},
+      {"delay infms", false},
+      {"loss 200%", false},
+      {"loss -1%", false},
+      {"rate 0bit", false},
+      {"delay 100ms 10ms distribution /etc/passwd", false},
+      {many_steps, true},
+      {many_steps + "oops", false},
+  };
+  for (const auto& [spec, parses] : specs) {
+    SCOPED_TRACE(spec.substr(0, 60));
+    try {
+      netem::parse_impairment(spec);
+      EXPECT_TRUE(parses) << "accepted";
+    } catch (const netem::SpecError& e) {
+      EXPECT_FALSE(parses) << "refused: " << e.what();
+      const std::string message = e.what();
+      EXPECT_LT(message.size(), 300u) << message.substr(0, 400);
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+  }
+}
+
+// A long trace with one bad row: the error names the file and that row's line.
+TEST_F(BadFiles, ATraceWithOneBadRowAmongManyNamesItsLine) {
+  std::string trace = "delay_us,lost\n";
+  for (int i = 0; i < 100000; ++i) trace += std::to_string(100 + i % 50) + ",0\n";
+  const std::string good = write("long.csv", trace);
+  EXPECT_EQ(netem::load_trace(good).samples.size(), 100000u);
+  const std::string bad = write("bad-row.csv", trace + "12x,0\n" + "100,0\n");
+  try {
+    netem::load_trace(bad);
+    ADD_FAILURE() << "accepted";
+  } catch (const netem::TraceError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad + ":100002"), std::string::npos) << e.what();
   }
 }
 
