@@ -185,6 +185,10 @@ void expect_complete(const Recording& r, const std::vector<Entry>& entries, Seq 
   }
   if (kill_ns) {
     EXPECT_GE(stamp_of(entries.back()), *kill_ns - kWriterLagNs);
+    std::cout << r.path.substr(r.path.rfind('/') + 1) << ": " << entries.size()
+              << " records in order, the last "
+              << static_cast<double>(*kill_ns - stamp_of(entries.back())) * 1e-6
+              << " ms before the kill\n";
   }
 }
 
