@@ -78,12 +78,8 @@ int run(int argc, char** argv) {
     monitor.update(now_ns, link);
     const SupervisorOutput safety =
         supervisor.update({now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
-    if (safety.status_changed) {
-      monitor.status_changed(now_ns, safety);
-      if (safety.cause == HoldCause::kTimeout || safety.cause == HoldCause::kLiveliness) {
-        validator.restart_sequence();  // the old master is gone; a new one starts at seq 1
-      }
-    }
+    if (safety.status_changed) monitor.status_changed(now_ns, safety);
+    if (safety.forget_sequence) validator.restart_sequence();
 
     // Apply, publish, record, step (a fault freezes the simulated robot).
     const ForceCommand applied = SafetySupervisor::apply(newest, safety.hold_factor);

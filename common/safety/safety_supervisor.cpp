@@ -64,6 +64,7 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
   out.hold_factor = hold_factor_;
   out.status_changed = status_ != before;
   out.cause = cause_;
+  out.forget_sequence = status_ == SlaveStatus::kSafeHold && !in.command_accepted;
   return out;
 }
 

@@ -31,6 +31,10 @@ struct SupervisorOutput {
   double hold_factor = 0.0;  // scale applied to the command, in [0, 1]
   bool status_changed = false;
   HoldCause cause = HoldCause::kNeverReceived;
+  // Held, and no command accepted this period: the validator should forget
+  // the last seq, so that a restarted master (which starts again at seq 1) is
+  // heard whatever made the slave hold. Resuming still takes the fresh run.
+  bool forget_sequence = false;
 };
 
 class SafetySupervisor {

@@ -36,8 +36,9 @@ class CommandValidator {
   RejectReason check(const ForceCommand& command, std::int64_t now_ns);
   std::uint64_t rejected(RejectReason reason) const { return counts_[static_cast<int>(reason)]; }
   std::uint64_t last_accepted_seq() const { return last_seq_; }
-  // After the command stream timed out or its writer died, a restarted master
-  // may begin again at seq 1: the next valid seq is accepted whatever it is.
+  // A restarted master begins again at seq 1: after this the next valid seq
+  // is accepted whatever it is (the slave calls it while held, see
+  // SupervisorOutput::forget_sequence).
   void restart_sequence() { have_seq_ = false; }
 
  private:

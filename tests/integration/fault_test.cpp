@@ -140,6 +140,12 @@ void FaultTest::expect_safe_through(const Recording& slave, const std::vector<Fa
     ASSERT_LE(s.hold_factor, prev.hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
     ASSERT_GE(s.hold_factor, prev.hold_factor - dt_s / scenario_.safety.hold_ramp_s - 1e-9);
   }
+  // netem here neither reorders nor duplicates, and a held slave forgets the
+  // old stream: no command of a restarted or resumed master is refused.
+  for (const ReceivedCommandEntry& c : slave.commands_received) {
+    ASSERT_TRUE(c.accepted) << "seq " << c.command.seq
+                            << " refused: " << reject_reason_name(c.reject_reason);
+  }
   for (const Fault& f : faults) {
     SCOPED_TRACE(f.what);
     const SlaveStepEntry* hold = nullptr;
@@ -301,7 +307,7 @@ TEST_F(FaultTest, KillMinus9OfTheSlaveAtRandomInstants) {
     }
     auto slave = start_slave("slave-last");
     ASSERT_TRUE(wait_for("slave-last.rec", SlaveStatus::kActive)) << slave->log();
-    std::this_thread::sleep_for(milliseconds(500));  // the master sees it ACTIVE
+    std::this_thread::sleep_for(milliseconds(1000));  // the master hears it for a while
     stop(*master);
     stop(*netem);
     stop(*slave);

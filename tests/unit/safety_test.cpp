@@ -107,6 +107,43 @@ TEST_F(Supervisor, AGapBreaksTheRunOfFreshCommands) {
   EXPECT_EQ(tick(true).status, SlaveStatus::kSafeHold);
 }
 
+// Whatever made it hold (here DDS deadline misses, which come before the
+// watchdog), a held slave forgets the old stream's seq once a period passes
+// without an accepted command, so a restarted master starting at seq 1 is
+// heard; while commands are accepted, seq order is kept.
+TEST_F(Supervisor, ForgetsTheSequenceWhileHeldAndSilentOnly) {
+  EXPECT_FALSE(activate().forget_sequence);
+  EXPECT_FALSE(tick(false).forget_sequence);  // ACTIVE: one silent period is not a hold
+  deadline_total_ += 2;
+  const SupervisorOutput held = tick(false);
+  EXPECT_EQ(held.status, SlaveStatus::kSafeHold);
+  EXPECT_EQ(held.cause, HoldCause::kDeadline);
+  EXPECT_TRUE(held.forget_sequence);
+  EXPECT_FALSE(tick(true).forget_sequence);  // held but hearing a stream: keep its order
+  EXPECT_TRUE(tick(false).forget_sequence);
+}
+
+TEST_F(Supervisor, ARestartedMasterIsHeardAfterADeadlineHold) {
+  CommandValidator validator(params_);
+  ForceCommand c;
+  auto period = [&](bool send) {
+    bool accepted = false;
+    if (send) accepted = validator.check(c, now_ + kMs) == RejectReason::kNone;
+    const SupervisorOutput out = tick(accepted);
+    if (out.forget_sequence) validator.restart_sequence();
+    return out;
+  };
+  for (c.seq = 1; c.seq <= 1500; ++c.seq) period(true);  // the first master
+  deadline_total_ += 2;                                  // killed: two deadlines missed
+  EXPECT_EQ(period(false).status, SlaveStatus::kSafeHold);
+  SupervisorOutput out;
+  for (c.seq = 1; c.seq <= static_cast<std::uint64_t>(params_.fresh_commands_to_resume); ++c.seq) {
+    out = period(true);  // the new master, from seq 1
+  }
+  EXPECT_EQ(out.status, SlaveStatus::kActive);
+  EXPECT_EQ(validator.rejected(RejectReason::kOldOrDuplicateSeq), 0u);
+}
+
 TEST(SafetySupervisorApply, ScalesForceAndDerivatives) {
   ForceCommand c;
   c.force_n = 2.0;
