@@ -21,17 +21,22 @@ find_package(Protobuf REQUIRED)
 # Warnings are errors on our own code only (generated code is exempt).
 add_library(ffteleop_warnings INTERFACE)
 target_compile_options(ffteleop_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# FFTELEOP_FUZZ implies FFTELEOP_SANITIZE: one clang build runs the unit and
+# integration tests under ASan + UBSan and the libFuzzer targets (what
+# deploy/run-tests.sh builds in build-asan-clang/).
 if(FFTELEOP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "FFTELEOP_FUZZ needs clang: CXX=clang++ cmake -DFFTELEOP_FUZZ=ON ...")
   endif()
-  # Coverage for libFuzzer plus ASan/UBSan in every library; the fuzz targets
-  # link the fuzzer's main (tests/fuzz).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  # Coverage for libFuzzer in every library but the numeric core, which no
+  # fuzzer reaches (the parsers and the recording reader do not call it) and
+  # whose -O3 kernels ran 3x slower with it (the sweep test went past its
+  # timeout). Only the fuzz targets link the fuzzer's main (tests/fuzz); the
+  # test executables get the sanitizer runtime's no-op coverage callbacks.
+  add_compile_options(
+    $<$<NOT:$<STREQUAL:$<TARGET_PROPERTY:NAME>,ffteleop_core>>:-fsanitize=fuzzer-no-link>)
 endif()
-if(FFTELEOP_SANITIZE)
+if(FFTELEOP_SANITIZE OR FFTELEOP_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -12,7 +12,7 @@ PACKAGES="
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   python3-matplotlib python3-numpy python3-markdown
-  clang-format
+  clang libclang-rt-dev clang-format
 "
 
 missing=""

@@ -11,12 +11,19 @@
 
 namespace ffteleop::fuzz {
 
+// Removed when the fuzzer exits normally (libFuzzer calls exit() at the end of
+// -max_total_time); after a crash it stays for inspection.
+struct ScratchFile {
+  std::string path;
+  ~ScratchFile() { std::remove(path.c_str()); }
+};
+
 inline const std::string& scratch_path(const char* suffix) {
-  static const std::string path = [suffix] {
+  static const ScratchFile file{[suffix] {
     const char* dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
     return std::string(dir) + "/ffteleop-fuzz-" + std::to_string(getpid()) + suffix;
-  }();
-  return path;
+  }()};
+  return file.path;
 }
 
 inline const std::string& write_scratch(const std::uint8_t* data, std::size_t size,
