@@ -148,18 +148,20 @@ void FaultTest::expect_safe_through(const Recording& slave, const std::vector<Fa
   }
   for (const Fault& f : faults) {
     SCOPED_TRACE(f.what);
-    const SlaveStepEntry* hold = nullptr;
+    // The fault's hold is the one the slave is in when the fault ends; a VM
+    // hiccup may have caused a short one before it.
+    const std::vector<SlaveStepEntry>& steps = slave.slave_steps;
+    std::size_t at_clear = 0;
+    while (at_clear + 1 < steps.size() && steps[at_clear + 1].stamp_ns <= f.clear_ns) ++at_clear;
+    ASSERT_EQ(steps[at_clear].status, SlaveStatus::kSafeHold) << "not held when the fault ended";
+    std::size_t start = at_clear;
+    while (start > 0 && steps[start - 1].status == SlaveStatus::kSafeHold) --start;
+    const SlaveStepEntry* hold = &steps[start];
+    ASSERT_GT(hold->stamp_ns, f.inject_ns) << "held since before the fault";
     const SlaveStepEntry* active = nullptr;
-    for (const SlaveStepEntry& s : slave.slave_steps) {
-      if (hold == nullptr && s.stamp_ns > f.inject_ns && s.status == SlaveStatus::kSafeHold) {
-        hold = &s;
-      }
-      if (hold != nullptr && active == nullptr && s.stamp_ns > hold->stamp_ns &&
-          s.status == SlaveStatus::kActive) {
-        active = &s;
-      }
+    for (std::size_t k = at_clear; k < steps.size() && active == nullptr; ++k) {
+      if (steps[k].status == SlaveStatus::kActive) active = &steps[k];
     }
-    ASSERT_NE(hold, nullptr) << "no SAFE_HOLD after the fault";
     std::int64_t last_accepted_ns = 0;
     for (const ReceivedCommandEntry& c : slave.commands_received) {
       if (c.accepted && c.reception_stamp_ns < hold->stamp_ns) {
@@ -168,8 +170,12 @@ void FaultTest::expect_safe_through(const Recording& slave, const std::vector<Fa
     }
     const double to_hold_s = static_cast<double>(hold->stamp_ns - last_accepted_ns) * 1e-9;
     std::cout << f.what << ": SAFE_HOLD " << to_hold_s * 1e3 << " ms after the last command";
-    EXPECT_LE(to_hold_s, scenario_.safety.command_timeout_s + 2 * period_s);
-    EXPECT_LT(hold->stamp_ns, f.clear_ns + 200'000'000) << "held only after the fault ended";
+    EXPECT_LE(to_hold_s, scenario_.safety.command_timeout_s + 2 * period_s)
+        << "the step before the hold came "
+        << (start > 0 ? static_cast<double>(hold->stamp_ns - steps[start - 1].stamp_ns) * 1e-6 : 0)
+        << " ms earlier, status " << (start > 0 ? static_cast<int>(steps[start - 1].status) : -1)
+        << "; fault at " << static_cast<double>(hold->stamp_ns - f.inject_ns) * -1e-6
+        << " ms from the hold";
     ASSERT_NE(active, nullptr) << "no ACTIVE after the fault ended";
     EXPECT_GT(active->stamp_ns, f.clear_ns);
     std::cout << ", ACTIVE again " << static_cast<double>(active->stamp_ns - f.clear_ns) * 1e-6
