@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(ffteleop VERSION 0.3.0 LANGUAGES CXX)
+project(ffteleop VERSION 0.4.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -21,6 +21,10 @@ find_package(Protobuf REQUIRED)
 # Warnings are errors on our own code only (generated code is exempt).
 add_library(ffteleop_warnings INTERFACE)
 target_compile_options(ffteleop_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# GCC 12 at -O3 (CMAKE_BUILD_TYPE=Release) warns -Wrestrict inside libstdc++'s
+# std::string operator+ (GCC bug 105651, a false positive): kept as a warning.
+target_compile_options(ffteleop_warnings INTERFACE
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_GREATER_EQUAL:$<CXX_COMPILER_VERSION>,12>>:-Wno-error=restrict>)
 # FFTELEOP_FUZZ implies FFTELEOP_SANITIZE: one clang build runs the unit and
 # integration tests under ASan + UBSan and the libFuzzer targets (what
 # deploy/run-tests.sh builds in build-asan-clang/).

@@ -105,7 +105,21 @@ class FaultTest : public testing::LiveFixture {
     EXPECT_EQ(p.wait(milliseconds(5000)), 0) << p.log();
   }
 
+  // Once the slave recording to `slave_rec` is ACTIVE after `since_ns`, waits
+  // a seeded 0.3-2 s, kill -9s `victim` and reaps it. Returns the kill instant.
+  std::int64_t kill_at_random(ChildProcess& victim, unsigned seed, const std::string& slave_rec,
+                              std::int64_t since_ns) {
+    EXPECT_TRUE(wait_for(slave_rec, SlaveStatus::kActive, since_ns)) << victim.log();
+    std::this_thread::sleep_for(random_delay(seed));
+    victim.signal(SIGKILL);
+    const std::int64_t kill_ns = rt::realtime_ns();
+    EXPECT_TRUE(victim.wait(milliseconds(5000)).has_value());
+    return kill_ns;
+  }
+
   void expect_safe_through(const Recording& slave, const std::vector<Fault>& faults);
+  // All of it, for a run whose slave.rec and master.rec were stopped cleanly.
+  void expect_sound_run(const std::vector<Fault>& faults);
   void expect_nothing_left_behind() {
     EXPECT_TRUE(processes_left_behind().empty()) << "a process outlived the test";
   }
@@ -219,6 +233,17 @@ void expect_slave_recording_complete(const Recording& r,
   EXPECT_EQ(r.slave_steps.size(), r.states_sent.size()) << "a step without its state";
 }
 
+void FaultTest::expect_sound_run(const std::vector<Fault>& faults) {
+  const Recording slave = read_recording(path("slave.rec"));
+  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
+  expect_safe_through(slave, faults);
+  expect_slave_recording_complete(slave);
+  const Recording master = read_recording(path("master.rec"));
+  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
+  expect_master_recording_complete(master);
+  expect_nothing_left_behind();
+}
+
 TEST_F(FaultTest, KillMinus9OfTheMasterAtRandomInstants) {
   std::vector<Fault> faults;
   {
@@ -228,12 +253,8 @@ TEST_F(FaultTest, KillMinus9OfTheMasterAtRandomInstants) {
       const std::string name = "master" + std::to_string(seed);
       auto master = start_master(name);
       const std::int64_t start_ns = rt::realtime_ns();
-      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, start_ns))
-          << slave->log() << netem->log() << master->log();
-      std::this_thread::sleep_for(random_delay(seed));
-      master->signal(SIGKILL);
-      const std::int64_t kill_ns = rt::realtime_ns();
-      ASSERT_TRUE(master->wait(milliseconds(5000)).has_value());
+      const std::int64_t kill_ns = kill_at_random(*master, seed, "slave.rec", start_ns);
+      ASSERT_FALSE(HasFailure()) << slave->log() << netem->log();
       ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kSafeHold, kill_ns)) << slave->log();
       expect_master_recording_complete(read_recording(path(name + ".rec")), kill_ns);
       faults.push_back({"kill -9 master, seed " + std::to_string(seed), kill_ns, 0});
@@ -263,12 +284,8 @@ TEST_F(FaultTest, KillMinus9OfNetemAtRandomInstants) {
       auto netem = start_netem("netem" + std::to_string(seed));
       const std::int64_t start_ns = rt::realtime_ns();
       if (!faults.empty()) faults.back().clear_ns = start_ns;
-      ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, start_ns))
-          << slave->log() << netem->log() << master->log();
-      std::this_thread::sleep_for(random_delay(seed));
-      netem->signal(SIGKILL);
-      const std::int64_t kill_ns = rt::realtime_ns();
-      ASSERT_TRUE(netem->wait(milliseconds(5000)).has_value());
+      const std::int64_t kill_ns = kill_at_random(*netem, seed, "slave.rec", start_ns);
+      ASSERT_FALSE(HasFailure()) << slave->log() << master->log();
       ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kSafeHold, kill_ns)) << slave->log();
       faults.push_back({"kill -9 netem, seed " + std::to_string(seed), kill_ns, 0});
     }
@@ -280,14 +297,7 @@ TEST_F(FaultTest, KillMinus9OfNetemAtRandomInstants) {
     stop(*netem);
     stop(*slave);
   }
-  const Recording slave = read_recording(path("slave.rec"));
-  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
-  expect_safe_through(slave, faults);
-  expect_slave_recording_complete(slave);
-  const Recording master = read_recording(path("master.rec"));
-  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
-  expect_master_recording_complete(master);
-  expect_nothing_left_behind();
+  expect_sound_run(faults);
 }
 
 // The master reports the slave lost on its own deadline and back when a new
@@ -300,12 +310,8 @@ TEST_F(FaultTest, KillMinus9OfTheSlaveAtRandomInstants) {
     for (unsigned seed = 21; seed <= 22; ++seed) {
       const std::string name = "slave" + std::to_string(seed);
       auto slave = start_slave(name);
-      ASSERT_TRUE(wait_for(name + ".rec", SlaveStatus::kActive))
-          << slave->log() << netem->log() << master->log();
-      std::this_thread::sleep_for(random_delay(seed));
-      slave->signal(SIGKILL);
-      kills.push_back(rt::realtime_ns());
-      ASSERT_TRUE(slave->wait(milliseconds(5000)).has_value());
+      kills.push_back(kill_at_random(*slave, seed, name + ".rec", 0));
+      ASSERT_FALSE(HasFailure()) << netem->log() << master->log();
       std::this_thread::sleep_for(milliseconds(500));
       const Recording killed = read_recording(path(name + ".rec"));
       expect_slave_recording_complete(killed, kills.back());
@@ -379,14 +385,7 @@ TEST_F(FaultTest, SigstopOfTheMasterForHalfASecond) {
     stop(*netem);
     stop(*slave);
   }
-  const Recording slave = read_recording(path("slave.rec"));
-  EXPECT_EQ(slave.stop, ReadStop::kEndOfFile);
-  expect_safe_through(slave, faults);
-  expect_slave_recording_complete(slave);
-  const Recording master = read_recording(path("master.rec"));
-  EXPECT_EQ(master.stop, ReadStop::kEndOfFile);
-  expect_master_recording_complete(master);
-  expect_nothing_left_behind();
+  expect_sound_run(faults);
 }
 
 // netem switches to 100 % loss both ways at run time (SIGHUP re-reads its
@@ -414,16 +413,13 @@ TEST_F(FaultTest, OneSecondOfHundredPercentLossAtRunTime) {
     EXPECT_NE(netem->log().find("SIGHUP: new specs"), std::string::npos) << netem->log();
     stop(*slave);
   }
-  const Recording slave = read_recording(path("slave.rec"));
-  expect_safe_through(slave, faults);
-  expect_slave_recording_complete(slave);
+  expect_sound_run(faults);
   const Recording master = read_recording(path("master.rec"));
   bool lost = false;
   for (const EventEntry& e : master.events) {
     lost = lost || (e.kind == EventKind::kPeerLost && e.stamp_ns > faults[0].inject_ns);
   }
   EXPECT_TRUE(lost) << "the master did not notice the silent slave";
-  expect_nothing_left_behind();
 }
 
 }  // namespace
