@@ -26,6 +26,7 @@ inline constexpr int kRejectReasonCount = 6;
 // far ahead would make every genuine command after it look old. Either would
 // lock the slave out of its master until the stream timed out.
 inline constexpr std::uint64_t kMaxSeqJump = 1'000'000;
+
 std::string_view reject_reason_name(RejectReason reason);
 
 class CommandValidator {
