@@ -10,11 +10,7 @@ BUILD=$1
 DOMAIN=${2:-80}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT INT TERM
-fail=0
-check() {
-  what=$1; shift
-  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; fi
-}
+. "$(dirname "$0")/../support/check.sh"
 P="$TMP/prefix"
 cmake --install "$BUILD" --prefix "$P" >"$TMP/install.log" 2>&1
 check "cmake --install exits 0" [ $? -eq 0 ] || tail -5 "$TMP/install.log"

@@ -24,11 +24,7 @@ cleanup() {
   rm -rf "$TMP"
 }
 trap cleanup EXIT INT TERM
-fail=0
-check() {
-  what=$1; shift
-  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; fi
-}
+. "$(dirname "$0")/../support/check.sh"
 
 "$ROOT/deploy/security/make-pki.sh" "$TMP/pki" intruder >/dev/null 2>"$TMP/pki.err" ||
   { cat "$TMP/pki.err"; exit 1; }

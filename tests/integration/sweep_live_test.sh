@@ -21,11 +21,7 @@ cleanup() {
   rm -rf "$TMP"
 }
 trap cleanup EXIT INT TERM
-fail=0
-check() {
-  what=$1; shift
-  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; fi
-}
+. "$(dirname "$0")/../support/check.sh"
 
 cat >"$TMP/live.pbtxt" <<'EOF'
 name: "live-small"

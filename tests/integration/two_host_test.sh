@@ -27,12 +27,8 @@ cleanup() {
   done
   if [ "$fail" -ne 0 ] || [ -n "${KEEP_TMP:-}" ]; then echo "logs kept in $TMP"; else rm -rf "$TMP"; fi
 }
-fail=0
+. "$(dirname "$0")/../support/check.sh"
 trap cleanup EXIT INT TERM
-check() {
-  what=$1; shift
-  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; fi
-}
 
 # 10.231.<pid % 250>.0/24: a private subnet that exists only on the veth.
 NET="10.231.$(($$ % 250))"

@@ -19,7 +19,7 @@ FORCE=0.3
 export CYCLONEDDS_URI='<General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>9</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery>'
 TMP=$(mktemp -d)
 PIDS=""
-fail=0
+. "$(dirname "$0")/../support/check.sh"
 cleanup() {
   for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
   [ -n "$PIDS" ] && sleep 0.5
@@ -28,10 +28,6 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'fail=1; exit 1' INT TERM
-check() {
-  what=$1; shift
-  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fail=1; return 1; fi
-}
 field() { sed -n "s/^$1=//p" "$TMP/cyclone.out"; }
 
 "$BIN/ffteleop-slave" --rt --controller tuning --domain "$DOMAIN" --record "$TMP/slave.rec" \
