@@ -325,7 +325,7 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
     }
   }
   // Every point resolves, or the file is refused now rather than mid-sweep.
-  expand_points(e);
+  e.points = expand_points(e);
   return e;
 }
 

@@ -29,24 +29,6 @@ struct SweepAxis {
   std::string where;  // "file:line:column" of the axis, for errors
 };
 
-struct Experiment {
-  std::string name;
-  std::string path;    // the file it was read from
-  std::string preset;  // "paper" or "paper-calibrated"
-  Scenario scenario;   // the preset with the file's changes
-  std::vector<ControllerKind> controllers;
-  std::optional<std::string> forward;  // spec templates ({axis} placeholders)
-  std::optional<std::string> backward;
-  std::string forward_where, backward_where;
-  std::vector<SweepAxis> axes;
-  double divergence_speed_mps = 0.01;
-};
-
-// Reads and checks `path`. Throws ConfigError "<path>:<line>:<column>: <field>
-// ...: <reason>" for syntax errors, unknown fields and bad values, and for a
-// sweep of more than `max_points` points (a million by default).
-Experiment load_experiment(const std::string& path, std::size_t max_points = 1'000'000);
-
 struct SweepPoint {
   std::size_t index = 0;  // position in expand_points()' order
   ControllerKind controller = ControllerKind::kTuning;
@@ -60,6 +42,27 @@ struct SweepPoint {
   // rerun reuses a finished point only when its digest is unchanged.
   std::string digest;
 };
+
+struct Experiment {
+  std::string name;
+  std::string path;    // the file it was read from
+  std::string preset;  // "paper" or "paper-calibrated"
+  Scenario scenario;   // the preset with the file's changes
+  std::vector<ControllerKind> controllers;
+  std::optional<std::string> forward;  // spec templates ({axis} placeholders)
+  std::optional<std::string> backward;
+  std::string forward_where, backward_where;
+  std::vector<SweepAxis> axes;
+  double divergence_speed_mps = 0.01;
+  // expand_points() of the above, filled in by load_experiment(), which
+  // resolves every point to check the file.
+  std::vector<SweepPoint> points;
+};
+
+// Reads and checks `path`. Throws ConfigError "<path>:<line>:<column>: <field>
+// ...: <reason>" for syntax errors, unknown fields and bad values, and for a
+// sweep of more than `max_points` points (a million by default).
+Experiment load_experiment(const std::string& path, std::size_t max_points = 1'000'000);
 
 // Every point: axis combinations in order (the first axis slowest), each with
 // every controller. Throws ConfigError naming the axis, its value and the

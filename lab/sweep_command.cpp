@@ -263,7 +263,7 @@ int run_sweep_command(int argc, char** argv) {
   }
 
   const Experiment experiment = load_experiment(file);
-  const std::vector<SweepPoint> points = expand_points(experiment);
+  const std::vector<SweepPoint>& points = experiment.points;
   if (list) {
     for (const SweepPoint& p : points) {
       std::cout << p.index << " " << p.key << "  "
