@@ -11,6 +11,7 @@ add_library(ffteleop_core
   metrics/claims.cpp
   safety/safety_supervisor.cpp
   safety/sample_validator.cpp
+  safety/stream_id.cpp
   sim/slave_system.cpp
   sim/simulator.cpp
 )

@@ -12,6 +12,7 @@
 #include "common/record/recording_writer.hpp"
 #include "common/rt/realtime.hpp"
 #include "common/safety/sample_validator.hpp"
+#include "common/safety/stream_id.hpp"
 #include "common/scenario/scenario_io.hpp"
 #include "common/sim/simulator.hpp"
 #include "master/master_options.hpp"
@@ -48,10 +49,11 @@ int run(int argc, char** argv) {
   OperatorState operator_state = operator_model.initial_state();
   OperatorPerception seen{scenario.plant.initial_position_m, scenario.plant.initial_velocity_mps,
                           0.0};
-  StateValidator validator;
+  StateValidator validator(scenario.safety.command_timeout_s);
   SlaveWatch slave_watch(scenario.safety.command_timeout_s);  // slave loss on our own deadline
   std::array<dds::Received<SlaveState>, 64> batch;
   std::uint64_t command_seq = 0;
+  const std::uint64_t stream_id = draw_stream_id();  // this incarnation's command stream
 
   const std::int64_t period_ns = step_ns(scenario);
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
@@ -61,14 +63,15 @@ int run(int argc, char** argv) {
   for (std::int64_t k = 0; k < ticks && !rt::stop_requested(); ++k) {
     const int missed = timer.wait();
     const std::int64_t now_ns = rt::realtime_ns();
+    const std::int64_t monotonic_ns = rt::monotonic_ns();
     if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
 
-    // What the operator sees: the newest valid state.
+    // What the operator sees: the newest valid state of one slave stream (a
+    // restarted slave is a new stream, heard once the old one is silent).
     bool fresh = false;
-    if (slave_watch.lost()) validator.restart_sequence();  // a restarted slave starts at seq 1
     const std::size_t n = states.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
-      const RejectReason reason = validator.check(batch[i].sample);
+      const RejectReason reason = validator.check(batch[i].sample, monotonic_ns);
       recording.state_received({batch[i].sample, batch[i].source_stamp_ns,
                                 batch[i].reception_stamp_ns, reason == RejectReason::kNone,
                                 reason});
@@ -94,6 +97,7 @@ int run(int argc, char** argv) {
     command.force_dot_nps = op.force_dot_nps;
     command.force_ddot_nps2 = op.force_ddot_nps2;
     command.phase = op.phase;
+    command.stream_id = stream_id;
     commands.write(command);
     recording.command_sent(command, now_ns);
     for (int step = 0; step <= std::min(missed, 100); ++step) {

@@ -16,6 +16,7 @@
 #include "common/rt/realtime.hpp"
 #include "common/safety/safety_supervisor.hpp"
 #include "common/safety/sample_validator.hpp"
+#include "common/safety/stream_id.hpp"
 #include "common/scenario/scenario_io.hpp"
 #include "common/sim/simulator.hpp"
 #include "common/sim/slave_system.hpp"
@@ -45,8 +46,10 @@ int run(int argc, char** argv) {
   EventMonitor monitor(recording, "ffteleop-slave");  // DDS status → events
   std::array<dds::Received<ForceCommand>, 64> batch;
   ForceCommand newest;  // last accepted command; zero force until the first
+  const std::uint64_t stream_id = draw_stream_id();  // this incarnation's state stream
   std::uint64_t state_seq = 0;
   bool fault = false;
+  SlaveOutput last_good = slave.output(ForceCommand{});  // what a FAULT state reports
 
   const std::int64_t period_ns = step_ns(scenario);
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
@@ -57,36 +60,52 @@ int run(int argc, char** argv) {
   rt::PeriodicTimer timer(period_ns);
   while (!rt::stop_requested() && (end_ns == 0 || rt::monotonic_ns() < end_ns)) {
     const int missed = timer.wait();
-    const std::int64_t now_ns = rt::realtime_ns();
-    if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
+    // Supervision runs on the monotonic clock; the wall clock only stamps
+    // the wire and the recording (docs/reliability.md, "Clocks").
+    const std::int64_t now_ns = rt::monotonic_ns();
+    const std::int64_t wall_ns = rt::realtime_ns();
+    if (missed > 0) recording.event(wall_ns, EventKind::kLoopOverrun, missed, "");
 
     // Newest valid command; every received sample is recorded with its verdict.
     bool accepted = false;
     const std::size_t n = commands.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
-      const RejectReason reason = validator.check(batch[i].sample, now_ns);
+      const RejectReason reason = validator.check(batch[i].sample, now_ns, wall_ns);
       recording.command_received({batch[i].sample, batch[i].source_stamp_ns,
                                   batch[i].reception_stamp_ns, reason == RejectReason::kNone,
                                   reason});
-      if (reason != RejectReason::kNone) monitor.rejected(now_ns, reason);
+      if (reason != RejectReason::kNone) monitor.rejected(wall_ns, reason);
       if (reason == RejectReason::kNone) {
         newest = batch[i].sample;
         accepted = true;
       }
     }
     const dds::EndpointStatus link = commands.status();
-    monitor.update(now_ns, link);
+    monitor.update(wall_ns, link);
     const SupervisorOutput safety =
         supervisor.update({now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
-    if (safety.status_changed) monitor.status_changed(now_ns, safety);
-    if (safety.forget_sequence) validator.restart_sequence();
+    if (safety.status_changed) monitor.status_changed(wall_ns, safety);
 
-    // Apply, publish, record, step (a fault freezes the simulated robot).
-    const ForceCommand applied = SafetySupervisor::apply(newest, safety.hold_factor);
-    const SlaveOutput out = slave.output(applied);
+    // Apply, publish, record, step. In FAULT the applied command is zero and
+    // the state reports the last finite output, so the master sees FAULT.
+    ForceCommand applied = SafetySupervisor::apply(newest, fault ? 0.0 : safety.hold_factor);
+    SlaveOutput out = slave.output(applied);
+    if (!fault && !is_finite(out)) {
+      fault = true;
+      monitor.fault(wall_ns, "non-finite controller output: controller diverged");
+    }
+    if (fault) {
+      applied = SafetySupervisor::apply(newest, 0.0);
+      out = last_good;
+      out.control_force_n = 0.0;
+      out.control_force_dot_nps = 0.0;
+    } else {
+      last_good = out;
+    }
     SlaveState state;
     state.seq = ++state_seq;
-    state.stamp_ns = now_ns;
+    state.stamp_ns = wall_ns;
+    state.stream_id = stream_id;
     state.command_seq = newest.seq;
     state.command_stamp_ns = newest.stamp_ns;
     state.position_m = out.position_m;
@@ -98,14 +117,14 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    recording.slave_step(
-        {now_ns, out, applied, state.status, safety.hold_factor, slave.diagnostics(applied)});
-    if (fault) continue;
+    recording.slave_step({wall_ns, out, applied, state.status, fault ? 0.0 : safety.hold_factor,
+                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied)});
+    if (fault) continue;  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);
     if (!slave.is_finite()) {
       fault = true;
-      monitor.fault(now_ns, "non-finite robot state: controller diverged");
+      monitor.fault(wall_ns, "non-finite robot state: controller diverged");
     }
   }
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");

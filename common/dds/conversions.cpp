@@ -64,6 +64,7 @@ void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out) {
   out.force_dot_nps(in.force_dot_nps);
   out.force_ddot_nps2(in.force_ddot_nps2);
   out.phase(to_wire(in.phase));
+  out.stream_id(in.stream_id);
 }
 
 void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out) {
@@ -78,6 +79,7 @@ void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out) {
   out.control_force_n(in.control_force_n);
   out.desired_force_n(in.desired_force_n);
   out.status(to_wire(in.status));
+  out.stream_id(in.stream_id);
 }
 
 bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
@@ -86,6 +88,7 @@ bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
   out.force_n = in.force_n();
   out.force_dot_nps = in.force_dot_nps();
   out.force_ddot_nps2 = in.force_ddot_nps2();
+  out.stream_id = in.stream_id();
   return from_wire(in.phase(), out.phase);
 }
 
@@ -100,6 +103,7 @@ bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out) {
   out.measured_force_n = in.measured_force_n();
   out.control_force_n = in.control_force_n();
   out.desired_force_n = in.desired_force_n();
+  out.stream_id = in.stream_id();
   return from_wire(in.status(), out.status);
 }
 

@@ -16,6 +16,10 @@ struct ForceCommand {
   double force_dot_nps = 0.0;    // Ḟh, exact from the operator filter's state
   double force_ddot_nps2 = 0.0;  // F̈h
   OperatorPhase phase = OperatorPhase::kMove;
+  // Incarnation of the writing master, drawn at its start-up (never 0): seq
+  // is monotonic per stream, and a restarted master is a new stream
+  // (docs/reliability.md, "Command streams").
+  std::uint64_t stream_id = 0;
 };
 
 struct SlaveState {
@@ -30,6 +34,7 @@ struct SlaveState {
   double control_force_n = 0.0;
   double desired_force_n = 0.0;
   SlaveStatus status = SlaveStatus::kActive;
+  std::uint64_t stream_id = 0;  // incarnation of the writing slave, as ForceCommand's
 };
 
 }  // namespace ffteleop

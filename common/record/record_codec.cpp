@@ -63,6 +63,7 @@ void to_proto(const ForceCommand& c, record::ForceCommand& out) {
   out.set_force_dot_nps(c.force_dot_nps);
   out.set_force_ddot_nps2(c.force_ddot_nps2);
   out.set_phase(static_cast<record::OperatorPhase>(c.phase));
+  out.set_stream_id(c.stream_id);
 }
 
 void to_proto(const SlaveState& s, record::SlaveState& out) {
@@ -77,6 +78,7 @@ void to_proto(const SlaveState& s, record::SlaveState& out) {
   out.set_control_force_n(s.control_force_n);
   out.set_desired_force_n(s.desired_force_n);
   out.set_status(static_cast<record::SlaveStatus>(s.status));
+  out.set_stream_id(s.stream_id);
 }
 
 ForceCommand from_proto(const record::ForceCommand& c) {
@@ -87,6 +89,7 @@ ForceCommand from_proto(const record::ForceCommand& c) {
   out.force_dot_nps = c.force_dot_nps();
   out.force_ddot_nps2 = c.force_ddot_nps2();
   out.phase = static_cast<OperatorPhase>(c.phase());
+  out.stream_id = c.stream_id();
   return out;
 }
 
@@ -103,6 +106,7 @@ SlaveState from_proto(const record::SlaveState& s) {
   out.control_force_n = s.control_force_n();
   out.desired_force_n = s.desired_force_n();
   out.status = static_cast<SlaveStatus>(s.status());
+  out.stream_id = s.stream_id();
   return out;
 }
 

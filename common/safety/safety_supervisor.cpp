@@ -6,20 +6,29 @@ namespace ffteleop {
 
 SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
   const double dt_s =
-      have_update_ ? std::max(0.0, static_cast<double>(in.now_ns - last_update_ns_) * 1e-9) : 0.0;
+      have_update_
+          ? std::clamp(static_cast<double>(in.now_ns - last_update_ns_) * 1e-9, 0.0, kMaxRampStepS)
+          : 0.0;
   last_update_ns_ = in.now_ns;
   have_update_ = true;
 
   // Count deadline misses that were not followed by a fresh command.
   const std::uint64_t new_misses = in.deadline_missed_total - deadline_seen_;
   deadline_seen_ = in.deadline_missed_total;
+  const auto gap_s = [&] { return static_cast<double>(in.now_ns - last_accept_ns_) * 1e-9; };
   if (in.command_accepted) {
+    // The resume run is unbroken only if no gap within it exceeds resume_max_gap_s.
+    if (!have_accepted_ || gap_s() > p_.resume_max_gap_s) fresh_in_a_row_ = 0;
+    if (status_ != SlaveStatus::kActive) {
+      fresh_in_a_row_ = std::min(fresh_in_a_row_ + 1, p_.fresh_commands_to_resume);
+    }
     deadline_misses_in_a_row_ = 0;
     last_accept_ns_ = in.now_ns;
     have_accepted_ = true;
-    ++fresh_in_a_row_;
   } else {
-    deadline_misses_in_a_row_ += static_cast<int>(new_misses);
+    deadline_misses_in_a_row_ = std::min(
+        deadline_misses_in_a_row_ + static_cast<int>(std::min<std::uint64_t>(new_misses, 1000)),
+        p_.deadline_misses_to_hold);
   }
 
   const SlaveStatus before = status_;
@@ -41,14 +50,12 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
       fresh_in_a_row_ = 0;
     }
   } else if (status_ == SlaveStatus::kSafeHold) {
-    if (timed_out) fresh_in_a_row_ = 0;  // the run of fresh commands must be unbroken
+    if (!have_accepted_ || gap_s() > p_.resume_max_gap_s) fresh_in_a_row_ = 0;
     if (in.writer_alive && fresh_in_a_row_ >= p_.fresh_commands_to_resume) {
       status_ = SlaveStatus::kActive;
       cause_ = HoldCause::kNone;
       deadline_misses_in_a_row_ = 0;
-      // A slave that never applied a command has nothing to jerk from.
-      if (!ever_active_) hold_factor_ = 1.0;
-      ever_active_ = true;
+      fresh_in_a_row_ = 0;
     }
   }
 
@@ -64,7 +71,6 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
   out.hold_factor = hold_factor_;
   out.status_changed = status_ != before;
   out.cause = cause_;
-  out.forget_sequence = status_ == SlaveStatus::kSafeHold && !in.command_accepted;
   return out;
 }
 

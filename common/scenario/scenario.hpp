@@ -107,9 +107,18 @@ struct SafetyParams {
   double hold_ramp_s = 0.5;    // the applied command ramps to zero over this time
   double resume_ramp_s = 0.2;  // ... and back to full after resuming
   int fresh_commands_to_resume = 20;
-  double max_abs_operator_force_n = 1.0;  // larger commands are rejected as out of range
-  double max_command_age_s =
-      0.0;  // older sender stamps are rejected; 0: no check (clocks may differ)
+  // ... arriving with no gap longer than this between two of them.
+  double resume_max_gap_s = 0.005;
+  // Larger commands are rejected as out of range. The derivative bounds keep
+  // the controller's products finite; the paper's operator stays below
+  // 0.05 N/s and 1.3 N/s² (docs/reliability.md, "Bounded commands").
+  double max_abs_operator_force_n = 1.0;
+  double max_abs_operator_force_rate_nps = 100.0;
+  double max_abs_operator_force_accel_nps2 = 10000.0;
+  // Older sender stamps are rejected; 0: no check (clocks may differ). With
+  // the check on, stamps more than max_clock_skew_s in the future are too.
+  double max_command_age_s = 0.0;
+  double max_clock_skew_s = 0.01;
 };
 
 struct SimulationParams {

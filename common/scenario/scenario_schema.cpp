@@ -136,6 +136,10 @@ std::optional<Problem> check_relations(const Scenario& s) {
                        ": must be in [backstepping.p_min, backstepping.p_max] = [" +
                        format_number(b.p_min) + ", " + format_number(b.p_max) + "]"};
   }
+  if (auto p = check_below("safety.resume_max_gap_s", s.safety.resume_max_gap_s,
+                           "safety.command_timeout_s", s.safety.command_timeout_s, true)) {
+    return p;
+  }
   if (auto p = check_lattice("backstepping.rbf_eps", b.rbf_eps, kRbfEpsAxes)) return p;
   return check_lattice("backstepping.rbf_alpha", b.rbf_alpha, kRbfAlphaAxes);
 }
@@ -204,8 +208,18 @@ std::vector<Field> fields(Scenario& s) {
       {"safety.fresh_commands_to_resume",
        &s.safety.fresh_commands_to_resume,
        {.lo = 1, .hi = 100000}},
+      {"safety.resume_max_gap_s",
+       &s.safety.resume_max_gap_s,
+       {.lo = 0.0, .hi = 10.0, .lo_open = true}},
       {"safety.max_abs_operator_force_n", &s.safety.max_abs_operator_force_n, kPositive},
+      {"safety.max_abs_operator_force_rate_nps",
+       &s.safety.max_abs_operator_force_rate_nps,
+       {.lo = 0.0, .hi = 1e9, .lo_open = true}},
+      {"safety.max_abs_operator_force_accel_nps2",
+       &s.safety.max_abs_operator_force_accel_nps2,
+       {.lo = 0.0, .hi = 1e12, .lo_open = true}},
       {"safety.max_command_age_s", &s.safety.max_command_age_s, kNonNegative},
+      {"safety.max_clock_skew_s", &s.safety.max_clock_skew_s, {.lo = 0.0, .hi = 10.0}},
   };
   f.insert(f.end(), safety);
   return f;

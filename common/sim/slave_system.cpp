@@ -29,6 +29,14 @@ SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> c
   reset();
 }
 
+bool is_finite(const SlaveOutput& o) {
+  return std::isfinite(o.position_m) && std::isfinite(o.velocity_mps) &&
+         std::isfinite(o.acceleration_mps2) && std::isfinite(o.measured_force_n) &&
+         std::isfinite(o.control_force_n) && std::isfinite(o.control_force_dot_nps) &&
+         std::isfinite(o.desired.force_n) && std::isfinite(o.desired.force_dot_nps) &&
+         std::isfinite(o.desired.force_ddot_nps2);
+}
+
 bool SlaveSystem::is_finite() const {
   return std::isfinite(state_[kPosition]) && std::isfinite(state_[kVelocity]);
 }

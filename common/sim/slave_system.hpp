@@ -26,6 +26,9 @@ struct SlaveOutput {
   ForceReference desired;              // Fd, Ḟd, F̈d
 };
 
+// Every field finite: what may reach the actuator and the wire.
+bool is_finite(const SlaveOutput& out);
+
 class SlaveSystem {
  public:
   SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> controller);

@@ -15,8 +15,9 @@ namespace ffteleop::netem {
 
 // Serialized sizes on the wire (XCDR1 with its 4-byte encapsulation header),
 // what `rate` and `slot bytes` count per sample, live and offline alike.
-inline constexpr std::size_t kForceCommandWireBytes = 4 + 5 * 8 + 4;  // 48
-inline constexpr std::size_t kSlaveStateWireBytes = 4 + 10 * 8 + 4;   // 88
+// The trailing stream_id is 8-aligned after the 4-byte enum: 4 bytes of padding.
+inline constexpr std::size_t kForceCommandWireBytes = 4 + 5 * 8 + 4 + 4 + 8;  // 60
+inline constexpr std::size_t kSlaveStateWireBytes = 4 + 10 * 8 + 4 + 4 + 8;   // 100
 
 // Traces in the schedules must be loaded (load_traces()).
 inline SimulationLinks netem_links(const Schedule& forward, const Schedule& backward) {

@@ -1,10 +1,12 @@
-// Bad samples on ffteleop/command (issue #7): this test is the publisher. Into
-// a valid 1 kHz stream (0.3 N) it slips NaN, ±Inf, ±1e9 N, repeated, old,
-// zero, negative and far-jumping seqs and a 10 s old stamp, then bursts at
-// 100 kHz, first valid commands, then NaNs. The real ffteleop-slave must apply
-// none of the bad ones, record each with its reason, keep its 1 ms period
-// through the bursts, stay ACTIVE while valid commands keep coming, and hold
-// safely when only bad ones do.
+// Bad samples on ffteleop/command: this test is the publisher. Into a valid
+// 1 kHz stream (0.3 N) it slips NaN, ±Inf, ±1e9 N, derivatives of ±1e308,
+// repeated, old, zero, negative and far-jumping seqs, stamps 10 s old and
+// ahead, a sample with no stream id and one of a second stream, then bursts
+// at 100 kHz, first valid commands, then NaNs; then it pauses 100 ms (the
+// slave holds) and sends a repeated, an old and a replayed run of seqs. The
+// real ffteleop-slave must apply none of the bad ones, record each with its
+// reason, keep its 1 ms period through the bursts, stay ACTIVE while valid
+// commands keep coming, and hold safely when only bad ones do.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,6 +36,8 @@ using testing::ChildProcess;
 constexpr double kGoodForce_n = 0.3;
 constexpr double kBadForce_n = 0.7;  // finite, in range: applied, it would show
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint64_t kStream = 0x5eed'0001;
+constexpr std::uint64_t kSecondStream = 0x5eed'0002;
 
 struct BadKind {
   const char* name;
@@ -85,6 +89,33 @@ const BadKind kBadKinds[] = {
        c.stamp_ns -= 10'000'000'000;
        c.force_n = kBadForce_n;
      }},
+    {"stamp 10 s ahead", RejectReason::kStaleStamp,
+     [](ForceCommand& c, std::uint64_t) {
+       c.stamp_ns += 10'000'000'000;
+       c.force_n = kBadForce_n;
+     }},
+    // Finite, but EXACT filtering multiplies them into inf and NaN.
+    {"dF/dt 1e308", RejectReason::kOutOfRange,
+     [](ForceCommand& c, std::uint64_t) {
+       c.force_n = 0.0005;
+       c.force_dot_nps = 1e308;
+     }},
+    {"d2F/dt2 -1e308", RejectReason::kOutOfRange,
+     [](ForceCommand& c, std::uint64_t) {
+       c.force_n = 0.0005;
+       c.force_ddot_nps2 = -1e308;
+     }},
+    {"no stream id", RejectReason::kOutOfRange,
+     [](ForceCommand& c, std::uint64_t) {
+       c.stream_id = 0;
+       c.force_n = kBadForce_n;
+     }},
+    {"second stream, higher seq", RejectReason::kOtherStream,
+     [](ForceCommand& c, std::uint64_t last) {
+       c.stream_id = kSecondStream;
+       c.seq = last + 100;
+       c.force_n = kBadForce_n;
+     }},
 };
 
 struct SentBad {
@@ -104,10 +135,23 @@ class BadSampleTest : public testing::LiveFixture {
 
   ForceCommand next_valid() {
     ForceCommand c;
+    c.stream_id = kStream;
     c.seq = ++seq_;
     c.stamp_ns = rt::realtime_ns();
     c.force_n = kGoodForce_n;
     return c;
+  }
+  // Commands of our stream with seqs first..last at 1 kHz, at the bad force.
+  void send_seqs(dds::CommandWriter& writer, std::uint64_t first, std::uint64_t last) {
+    auto t = steady_clock::now();
+    for (std::uint64_t seq = first; seq <= last; ++seq, t += milliseconds(1)) {
+      ForceCommand c = next_valid();
+      --seq_;
+      c.seq = seq;
+      c.force_n = kBadForce_n;
+      ASSERT_TRUE(writer.write(c));
+      std::this_thread::sleep_until(t + milliseconds(1));
+    }
   }
   // Valid commands at 1 kHz for `duration`.
   void send_valid(dds::CommandWriter& writer, milliseconds duration) {
@@ -165,7 +209,7 @@ PeriodStats loop_period(const Recording& r, const Window& w) {
 
 TEST_F(BadSampleTest, TheSlaveAppliesNoneCountsEachAndKeepsItsPeriod) {
   std::vector<SentBad> sent_bad;
-  Window valid_burst, nan_burst, after_bad;
+  Window valid_burst, nan_burst, after_bad, replays;
   std::size_t valid_burst_n = 0, nan_burst_n = 0;
   {
     // Stale stamps are checked only when an age limit is set (clocks of
@@ -210,6 +254,17 @@ TEST_F(BadSampleTest, TheSlaveAppliesNoneCountsEachAndKeepsItsPeriod) {
         },
         nan_burst);
     send_valid(writer, milliseconds(1000));
+
+    // A forced hold (100 ms of silence), then a repeated, an old and a
+    // replayed run of this stream's seqs: each refused, the slave held.
+    std::this_thread::sleep_for(milliseconds(100));
+    replays.begin_ns = rt::realtime_ns();
+    const std::uint64_t last = seq_;
+    for (int i = 0; i < 50; ++i) send_seqs(writer, last, last);  // repeated
+    send_seqs(writer, last - 100, last - 51);                    // old
+    send_seqs(writer, 1, 50);                                    // replayed from the start
+    replays.end_ns = rt::realtime_ns();
+    send_valid(writer, milliseconds(500));
     slave.signal(SIGTERM);
     ASSERT_EQ(slave.wait(milliseconds(5000)), 0) << slave.log();
     std::cout << "slave: " << slave.log();
@@ -272,6 +327,29 @@ TEST_F(BadSampleTest, TheSlaveAppliesNoneCountsEachAndKeepsItsPeriod) {
   }
   EXPECT_TRUE(held) << "NaN-only commands did not hold the slave";
   EXPECT_TRUE(back);
+
+  // After the forced hold: every repeated, old and replayed seq refused as
+  // old, the slave held throughout, and ACTIVE again on the stream's new seqs.
+  std::size_t replayed = 0;
+  for (const ReceivedCommandEntry& c : r.commands_received) {
+    if (c.reception_stamp_ns < replays.begin_ns || c.reception_stamp_ns > replays.end_ns) continue;
+    ++replayed;
+    EXPECT_FALSE(c.accepted) << "seq " << c.command.seq;
+    EXPECT_EQ(c.reject_reason, RejectReason::kOldOrDuplicateSeq) << "seq " << c.command.seq;
+  }
+  EXPECT_GE(replayed, 100u) << "the replayed runs did not reach the slave";
+  bool active_after = false;
+  for (const SlaveStepEntry& s : r.slave_steps) {
+    if (s.stamp_ns > replays.begin_ns && s.stamp_ns < replays.end_ns) {
+      ASSERT_EQ(s.status, SlaveStatus::kSafeHold)
+          << static_cast<double>(s.stamp_ns - replays.begin_ns) * 1e-6 << " ms into the replays";
+    }
+    active_after =
+        active_after || (s.stamp_ns > replays.end_ns && s.status == SlaveStatus::kActive);
+  }
+  EXPECT_TRUE(active_after) << "the stream's new seqs did not bring the slave back";
+  std::cout << "after the forced hold: " << replayed
+            << " repeated, old or replayed samples refused\n";
 
   // The loop kept its period through both bursts.
   for (const auto& [name, w, n] : {std::tuple{"valid burst", valid_burst, valid_burst_n},

@@ -19,6 +19,7 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dds/dds.h"
 #include "ffteleop.h"
@@ -325,6 +326,8 @@ static int run(const struct Options* o) {
   const uint64_t total = (uint64_t)llround(o->seconds * 1000.0);
   uint64_t sent = 0, write_errors = 0;
   int64_t next_ns = clock_ns(CLOCK_MONOTONIC);
+  // This incarnation's stream id (any value but 0): the slave keys seq on it.
+  const uint64_t stream_id = (((uint64_t)getpid() << 32) ^ (uint64_t)clock_ns(CLOCK_REALTIME)) | 1u;
   for (uint64_t seq = 1; seq <= total; ++seq) {
     sleep_until(next_ns);
     next_ns += kPeriodNs;
@@ -334,6 +337,7 @@ static int run(const struct Options* o) {
     c.stamp_ns = clock_ns(CLOCK_REALTIME);
     ramp((double)(seq - 1) * 1e-3, 1.0, o->force_n, &c);
     c.phase = ffteleop_msg_MOVE;
+    c.stream_id = stream_id;
     if (dds_write(writer, &c) < 0) {
       ++write_errors;
     } else {
