@@ -110,8 +110,8 @@ struct SafetyParams {
   // ... arriving with no gap longer than this between two of them.
   double resume_max_gap_s = 0.005;
   // Larger commands are rejected as out of range. The derivative bounds keep
-  // the controller's products finite; the paper's operator stays below
-  // 0.05 N/s and 1.3 N/s² (docs/reliability.md, "Bounded commands").
+  // the controller's products finite; the paper's operator peaks at 0.12 N/s
+  // and 2.9 N/s² (docs/reliability.md, "Bounded commands").
   double max_abs_operator_force_n = 1.0;
   double max_abs_operator_force_rate_nps = 100.0;
   double max_abs_operator_force_accel_nps2 = 10000.0;
