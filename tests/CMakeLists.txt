@@ -64,11 +64,33 @@ ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleo
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# stall_evidence, rerun_on_stall.sh and their tests (docs/testing.md).
+add_subdirectory(support)
+
 # Everything over DDS or with real processes (labels dds and live). Off in the
 # sanitizer build, which runs only the unit and integration labels.
+
 if(FFTELEOP_BUILD_LIVE_TESTS)
-# Fast DDS on loopback: endpoints, QoS profiles, two processes.
+# Fast DDS on loopback: endpoints, QoS profiles, two processes. Its cases run
+# through rerun_on_stall.sh too (the emulator the variable gives the targets
+# made there); they keep no recordings, so a failure is never rerun.
+ffteleop_rerun_on_stall_emulator(CMAKE_CROSSCOMPILING_EMULATOR 0)
 add_subdirectory(dds)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+add_dependencies(dds_test stall_evidence)
+
+# Every live gtest case runs through rerun_on_stall.sh (docs/testing.md): one
+# that fails while its recordings show a stall of a 1 kHz loop above 20 ms is
+# run once more, and the rerun's result is the case's; any other failure fails
+# at once. Each attempt has the case's former TIMEOUT; the test's TIMEOUT
+# covers two attempts and a minute for the wrapper.
+function(ffteleop_live_gtest target attempt_timeout_s)
+  target_link_libraries(${target} PRIVATE ffteleop_stall_evidence)
+  ffteleop_rerun_on_stall(${target} ${attempt_timeout_s})
+  math(EXPR timeout "2 * ${attempt_timeout_s} + 60")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS live TIMEOUT ${timeout} RUN_SERIAL TRUE)
+endfunction()
 
 # Live: real ffteleop-master / ffteleop-slave processes over Fast DDS on loopback.
 add_executable(live_test integration/live_test.cpp)
@@ -76,7 +98,7 @@ target_link_libraries(live_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_ma
 target_compile_definitions(live_test PRIVATE
   FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>")
 add_dependencies(live_test ffteleop-slave ffteleop-master)
-gtest_discover_tests(live_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
+ffteleop_live_gtest(live_test 400)
 
 # Live through ffteleop-netem: master, netem and slave as three processes.
 add_executable(live_netem_test integration/live_netem_test.cpp)
@@ -85,7 +107,7 @@ target_compile_definitions(live_netem_test PRIVATE
   FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
   FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
 add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
-gtest_discover_tests(live_netem_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE)
+ffteleop_live_gtest(live_netem_test 400)
 
 # Issue #7: process faults (kill -9, SIGSTOP, a loss burst) and bad samples, live.
 foreach(name fault bad_sample)
@@ -95,7 +117,7 @@ foreach(name fault bad_sample)
     FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
     FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
   add_dependencies(${name}_test ffteleop-slave ffteleop-master ffteleop-netem)
-  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
+  ffteleop_live_gtest(${name}_test 300)
 endforeach()
 
 add_test(NAME sweep_live COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_live_test.sh $<TARGET_FILE:ffteleop> 64)

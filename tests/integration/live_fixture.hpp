@@ -1,19 +1,29 @@
 // What the live multi-process tests share: a scratch directory per test (kept
 // when the test fails, as evidence), recordings read while they are written,
 // and the check that no process the test started outlived it.
+//
+// The scratch directory is under ::testing::TempDir(), which is $TEST_TMPDIR
+// when set: ctest runs each case through tests/support/rerun_on_stall.sh,
+// which gives every attempt a fresh one and, when a case fails, looks in its
+// recordings for stalls of the 1 kHz loops to decide whether to run it once
+// more (docs/testing.md). A pause the test causes on purpose (SIGSTOP of a
+// process) is no such evidence: note it with note_injected_pause().
 #pragma once
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/record/recording_reader.hpp"
 #include "common/scenario/scenario_io.hpp"
+#include "tests/support/stall_evidence.hpp"
 
 namespace ffteleop::testing {
 
@@ -29,10 +39,24 @@ class LiveFixture : public ::testing::Test {
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override {
-    if (!HasFailure()) std::filesystem::remove_all(dir_);  // keep the evidence of a failure
+    if (!HasFailure()) {
+      std::filesystem::remove_all(dir_);
+    } else {
+      std::cout << "recordings and logs of this failure are kept in " << dir_.string() << "\n";
+    }
   }
 
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Notes that the test itself paused the process recording to `rec` (in this
+  // test's directory) from `from_ns` to `to_ns` (CLOCK_REALTIME): a stall of
+  // that recording overlapping it is the fault under test, not evidence of a
+  // slow machine, so stall_evidence does not count it.
+  void note_injected_pause(const std::string& rec, std::int64_t from_ns, std::int64_t to_ns,
+                           const std::string& what) const {
+    std::ofstream(dir_ / std::string(ffteleop::testing::kInjectedPausesFile), std::ios::app)
+        << ffteleop::testing::format_injected_pause({rec, from_ns, to_ns, what}) << "\n";
+  }
 
   // A recording being written may not exist or hold its header yet.
   std::optional<Recording> try_read(const std::string& rec) const {
