@@ -37,6 +37,8 @@ std::string_view event_kind_name(EventKind kind) {
       return "writer_dropped";
     case EventKind::kInfo:
       return "info";
+    case EventKind::kWriterFailed:
+      return "writer_failed";
   }
   return "unknown";
 }

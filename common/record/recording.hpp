@@ -38,8 +38,11 @@ enum class EventKind : std::uint8_t {
   kSampleRejected = 11,
   kWriterDropped = 12,  // written by the writer; value: entries dropped since the last one
   kInfo = 13,
+  // Written by the writer as its last record when a write failed (if the file
+  // still took it); value: errno; detail: the reason. Nothing follows it.
+  kWriterFailed = 14,
 };
-inline constexpr int kEventKindCount = 13;  // kStart..kInfo
+inline constexpr int kEventKindCount = 14;  // kStart..kWriterFailed
 
 // "start", "deadline_missed", ... ("unknown" for a number this build lacks).
 std::string_view event_kind_name(EventKind kind);
@@ -100,6 +103,7 @@ struct SlaveStepEntry {
   SlaveStatus status = SlaveStatus::kActive;
   double hold_factor = 1.0;  // scale applied to the command in safe hold, [0, 1]
   ControllerDiagnostics diagnostics;
+  std::int64_t monotonic_ns = 0;  // CLOCK_MONOTONIC at the step (the supervisor's clock), 0: unknown
 };
 
 struct EventEntry {

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <mutex>
@@ -114,25 +116,79 @@ std::size_t utf8_prefix_size(std::string_view text, std::size_t capacity) {
 // Drain writes once this much is buffered, and at the end of each drain.
 constexpr std::size_t kWriteChunkBytes = 256 * 1024;
 
+// Where the last complete record among `bytes` (framed records, one after
+// another: varint32 length, then that many bytes) ends, within their first
+// `written` bytes.
+std::size_t last_record_boundary(std::string_view bytes, std::size_t written) {
+  std::size_t boundary = 0;
+  std::size_t pos = 0;
+  while (pos < bytes.size()) {
+    std::uint64_t length = 0;
+    std::size_t i = pos;
+    for (int shift = 0; i < bytes.size() && shift < 35; shift += 7) {
+      const auto byte = static_cast<unsigned char>(bytes[i++]);
+      length |= std::uint64_t{byte & 0x7fu} << shift;
+      if ((byte & 0x80u) == 0) break;
+    }
+    const std::uint64_t end = i + length;
+    if (end > written) break;
+    boundary = static_cast<std::size_t>(end);
+    pos = boundary;
+  }
+  return boundary;
+}
+
+// The program's name for the line on stderr (e.g. "ffteleop-slave").
+const char* program_name() {
+  return program_invocation_short_name != nullptr && *program_invocation_short_name != '\0'
+             ? program_invocation_short_name
+             : "ffteleop";
+}
+
+// Why open(2) refused `path`, phrased for the person who chose it.
+std::string open_error(const std::string& path, int err, bool overwrite) {
+  struct stat st {};
+  const bool is_link = ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+  if (is_link && (err == EEXIST || err == ELOOP)) {
+    return path +
+           ": is a symbolic link; a recording is never written through one (choose another "
+           "--record path)";
+  }
+  if (err == EEXIST && !overwrite) {
+    return path +
+           ": already exists; a recording is never overwritten unless asked (pass --overwrite, "
+           "or set RecordingWriterOptions::overwrite), so remove it or choose another --record "
+           "path";
+  }
+  return path + ": cannot create recording: " + std::strerror(err);
+}
+
 }  // namespace
 
 class RecordingWriter::Impl {
  public:
   Impl(const std::string& path, const RecordingHeader& header, RecordingWriterOptions options)
       : path_(path), options_(options) {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw std::runtime_error(path + ": cannot create recording: " + std::strerror(errno));
-    }
+    // O_NONBLOCK only so that opening a FIFO without a reader fails instead of
+    // waiting; it is cleared at once.
+    const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK |
+                      (options_.overwrite ? O_TRUNC : O_EXCL);
+    fd_ = ::open(path.c_str(), flags, 0644);
+    if (fd_ < 0) throw std::runtime_error(open_error(path, errno, options_.overwrite));
+    const int status_flags = ::fcntl(fd_, F_GETFL);
+    if (status_flags >= 0) ::fcntl(fd_, F_SETFL, status_flags & ~O_NONBLOCK);
+    const bool created = !options_.overwrite;
     record::Record r;
     record_codec::to_proto(header, *r.mutable_header());
     std::string bytes;
     record_codec::append_record(r, bytes);
     if (!write_all(bytes)) {
-      const std::string reason = error_;
+      const std::string reason(error());
       ::close(fd_);
+      if (created) ::unlink(path.c_str());  // empty or cut: not a recording
       throw std::runtime_error(path + ": cannot write recording: " + reason);
     }
+    started_ = true;
     if (!options_.synchronous) {
       try {
         ring_ = std::make_unique<EntryRing>(options_.ring_capacity);
@@ -148,13 +204,15 @@ class RecordingWriter::Impl {
     try {
       close();
     } catch (const std::exception& e) {
-      std::cerr << "ffteleop: " << e.what() << "\n";
+      std::cerr << program_name() << ": " << e.what() << "\n";
     }
   }
 
   template <typename Fill>
   bool push(Fill&& fill) noexcept {
-    if (closed_.load(std::memory_order_relaxed)) return false;
+    if (closed_.load(std::memory_order_relaxed) || failed_.load(std::memory_order_relaxed)) {
+      return false;
+    }
     if (ring_) {
       if (ring_->try_push(fill)) return true;
       dropped_.fetch_add(1, std::memory_order_relaxed);
@@ -168,7 +226,7 @@ class RecordingWriter::Impl {
       encode(entry, bytes);
       return write_all(bytes);
     } catch (const std::exception& e) {
-      record_failure(e.what());
+      record_failure(e.what(), 0);
       return false;
     }
   }
@@ -200,14 +258,23 @@ class RecordingWriter::Impl {
     encode_event(realtime_now_ns(), EventKind::kStop, static_cast<double>(drops),
                  "recording closed, " + std::to_string(drops) + " entries dropped", bytes);
     write_all(bytes);
-    if (::fdatasync(fd_) != 0) record_failure(std::string("fdatasync: ") + std::strerror(errno));
-    if (::close(fd_) != 0) record_failure(std::string("close: ") + std::strerror(errno));
+    // A FIFO or a character device cannot be synced (EINVAL): not a failure.
+    if (::fdatasync(fd_) != 0 && errno != EINVAL && errno != EROFS) {
+      record_failure("fdatasync", errno);
+    }
+    if (::close(fd_) != 0) record_failure("close", errno);
     fd_ = -1;
     throw_if_failed();
   }
 
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
-  bool failed() const noexcept { return failed_.load(std::memory_order_relaxed); }
+  bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
+  std::string_view error() const noexcept {
+    return failed() ? std::string_view(error_text_.data()) : std::string_view();
+  }
+  int error_number() const noexcept {
+    return failed() ? error_number_.load(std::memory_order_relaxed) : 0;
+  }
   const std::string& path() const noexcept { return path_; }
 
  private:
@@ -237,6 +304,7 @@ class RecordingWriter::Impl {
   std::size_t drain(std::string& buffer) {
     Entry entry;
     while (ring_->try_pop(entry)) {
+      if (failed_.load()) continue;  // nothing more is written: just free the ring
       encode(entry, buffer);
       if (buffer.size() >= kWriteChunkBytes) write_buffer(buffer);
     }
@@ -281,25 +349,67 @@ class RecordingWriter::Impl {
   // record instead of having a hole in the middle.
   bool write_all(std::string_view bytes) {
     if (failed_.load()) return false;
+    const std::string_view all = bytes;
     while (!bytes.empty()) {
       const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        record_failure(std::string("write: ") + std::strerror(errno));
+      if (n <= 0) {
+        if (n < 0 && errno == EINTR) continue;
+        const int err = n < 0 ? errno : EIO;  // 0 bytes for a non-empty write: no progress
+        write_failed(all, all.size() - bytes.size(), err);
         return false;
       }
       bytes.remove_prefix(static_cast<std::size_t>(n));
+      file_size_ += static_cast<std::uint64_t>(n);
     }
     return true;
   }
 
-  // These two with mutex_ held (or before the thread starts).
-  void record_failure(const std::string& reason) {
-    if (!failed_.exchange(true)) error_ = reason;
+  // A write of `all` failed with `err` after its first `done` bytes. Ends the
+  // recording: cuts the record the write left incomplete (when the file can
+  // be cut) and appends Event WRITER_FAILED, once, if the file takes it.
+  void write_failed(std::string_view all, std::size_t done, int err) {
+    record_failure("write", err);
+    if (!started_) return;  // the header itself: the constructor throws
+    const std::uint64_t partial = done - last_record_boundary(all, done);
+    const std::uint64_t good_end = file_size_ - partial;
+    if (partial > 0 && (::ftruncate(fd_, static_cast<off_t>(good_end)) != 0 ||
+                        ::lseek(fd_, static_cast<off_t>(good_end), SEEK_SET) < 0)) {
+      return;  // cannot cut (a pipe, a device): an event after it would be garbage
+    }
+    file_size_ = good_end;
+    std::string bytes;
+    encode_event(realtime_now_ns(), EventKind::kWriterFailed, err,
+                 std::string("write: ") + std::strerror(err) + "; nothing after this is recorded",
+                 bytes);
+    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+    if (n == static_cast<ssize_t>(bytes.size())) {
+      file_size_ += bytes.size();
+    } else if (n > 0 && ::ftruncate(fd_, static_cast<off_t>(good_end)) == 0) {
+      ::lseek(fd_, static_cast<off_t>(good_end), SEEK_SET);  // no half event either
+    }
+  }
+
+  // These two with mutex_ held (or before the thread starts). The first
+  // failure is kept: its text is complete before failed_ turns true, so
+  // error() may read it without a lock.
+  void record_failure(const char* what, int err) {
+    if (failed_.load()) return;
+    if (err != 0) {
+      std::snprintf(error_text_.data(), error_text_.size(), "%s: %s", what, std::strerror(err));
+    } else {
+      std::snprintf(error_text_.data(), error_text_.size(), "%s", what);
+    }
+    error_number_.store(err, std::memory_order_relaxed);
+    failed_.store(true, std::memory_order_release);
+    if (started_) {
+      std::cerr << program_name() << ": " << path_
+                << ": writing the recording failed: " << error_text_.data()
+                << "; nothing more is recorded" << std::endl;
+    }
   }
   void throw_if_failed() {
     if (failed_.load()) {
-      throw std::runtime_error(path_ + ": writing the recording failed: " + error_);
+      throw std::runtime_error(path_ + ": writing the recording failed: " + error_text_.data());
     }
   }
 
@@ -310,6 +420,10 @@ class RecordingWriter::Impl {
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<bool> closed_{false};
   std::atomic<bool> failed_{false};
+  std::atomic<int> error_number_{0};
+  std::array<char, 192> error_text_{};  // the first failure, set once before failed_
+  bool started_ = false;                // the header is written
+  std::uint64_t file_size_ = 0;         // bytes written to the file
 
   // Guards the file, the scratch message and the flags below. Producers never
   // take it in asynchronous mode.
@@ -321,7 +435,6 @@ class RecordingWriter::Impl {
   bool thread_done_ = false;
   std::size_t drained_through_ = 0;
   std::uint64_t reported_drops_ = 0;
-  std::string error_;  // the first failure
   record::Record scratch_;
   std::thread thread_;
 };
@@ -370,6 +483,8 @@ void RecordingWriter::flush() { impl_->flush(); }
 void RecordingWriter::close() { impl_->close(); }
 std::uint64_t RecordingWriter::dropped() const noexcept { return impl_->dropped(); }
 bool RecordingWriter::failed() const noexcept { return impl_->failed(); }
+std::string_view RecordingWriter::error() const noexcept { return impl_->error(); }
+int RecordingWriter::error_number() const noexcept { return impl_->error_number(); }
 const std::string& RecordingWriter::path() const noexcept { return impl_->path(); }
 
 }  // namespace ffteleop

@@ -22,6 +22,21 @@
 // thread appends Event WRITER_DROPPED (value: entries dropped since the last
 // such event) when it sees the drop count grow, so a crash keeps them too.
 //
+// A write that fails (a full disk, an I/O error) ends the recording: nothing
+// more is written, so the file ends at its last complete record instead of
+// having a hole in the middle. The writer then cuts off any part of a record
+// the failed write left behind and, if the file still takes it, appends
+// Event WRITER_FAILED (value: errno; detail: the reason) as its last record.
+// It prints one line on stderr naming the file and the reason, failed() turns
+// true (lock-free, for the loop to poll), every later push returns false, and
+// flush() and close() throw, so that the program can exit with a non-zero
+// status.
+//
+// The file is created, never overwritten, unless RecordingWriterOptions::
+// overwrite says so: an existing file at the path is refused with an error
+// that names it. Symbolic links are never followed (O_NOFOLLOW), with or
+// without overwrite.
+//
 // Construct the writer before raising the loop thread's priority or pinning
 // it: the writer's own thread resets itself to SCHED_OTHER but inherits the
 // creator's CPU affinity.
@@ -47,6 +62,9 @@ struct RecordingWriterOptions {
   // Encode and write each entry in the calling thread at once, with no ring
   // and no thread: for tests and offline tools. Not real-time safe.
   bool synchronous = false;
+  // Replace (truncate) a file that already exists at the path. Off: an
+  // existing file, or a symbolic link, is refused and left as it is.
+  bool overwrite = false;
 };
 
 // Bytes of an event's detail that are kept (cut at a UTF-8 character boundary).
@@ -54,8 +72,10 @@ inline constexpr std::size_t kEventDetailCapacity = 128;
 
 class RecordingWriter {
  public:
-  // Creates (truncates) the file and writes the header at once; throws
-  // std::runtime_error naming the path and the system's reason.
+  // Creates the file (O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC; with
+  // options.overwrite, O_TRUNC instead of O_EXCL) and writes the header at
+  // once; throws std::runtime_error naming the path and the reason. A file
+  // this call created and could not write the header to is removed.
   RecordingWriter(const std::string& path, const RecordingHeader& header,
                   RecordingWriterOptions options = {});
   // Closes, if not yet closed; reports a failure on stderr, as it cannot throw.
@@ -64,8 +84,8 @@ class RecordingWriter {
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
   // Each returns false if the entry was not recorded: the ring was full (the
-  // entry is counted in dropped()), the writer is closed, or (synchronous
-  // mode) writing failed.
+  // entry is counted in dropped()), the writer is closed, or writing has
+  // failed (failed()).
   bool command_sent(const ForceCommand& command, std::int64_t send_stamp_ns) noexcept;
   bool command_received(const ReceivedCommandEntry& entry) noexcept;
   bool state_sent(const SlaveState& state) noexcept;
@@ -84,7 +104,14 @@ class RecordingWriter {
   void close();
 
   std::uint64_t dropped() const noexcept;  // entries refused because the ring was full
-  bool failed() const noexcept;            // a write failed; close() will say why
+  // True once a write has failed; nothing is recorded after that. Lock-free
+  // and real-time safe: a loop may poll it every period.
+  bool failed() const noexcept;
+  // The first failure, e.g. "write: No space left on device"; empty while
+  // failed() is false. Lock-free; the text never changes once set.
+  std::string_view error() const noexcept;
+  // errno of the first failure (0 while none, or for a failure without one).
+  int error_number() const noexcept;
   const std::string& path() const noexcept;
 
  private:

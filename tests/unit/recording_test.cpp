@@ -1,9 +1,12 @@
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -503,8 +506,192 @@ TEST_F(Recordings, WriterErrorsNameThePathAndTheReason) {
     EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos);
   }
   if (fs::exists("/dev/full")) {
-    EXPECT_THROW(RecordingWriter("/dev/full", header()), std::runtime_error);
+    // An existing file is refused before anything is written; with overwrite,
+    // the header's write fails (ENOSPC), and /dev/full stays in place.
+    try {
+      RecordingWriter w("/dev/full", header());
+      FAIL() << "opened /dev/full without overwrite";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("already exists"), std::string::npos) << e.what();
+    }
+    RecordingWriterOptions overwrite;
+    overwrite.overwrite = true;
+    try {
+      RecordingWriter w("/dev/full", header(), overwrite);
+      FAIL() << "wrote a header to /dev/full";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_TRUE(fs::exists("/dev/full"));
   }
+}
+
+// ---------------------------------------------------------------- no overwrite
+
+TEST_F(Recordings, AnExistingFileIsRefusedAndLeftAsItIs) {
+  write_sync(path(), 3);
+  const std::string before = read_bytes(path());
+  try {
+    RecordingWriter w(path(), header());
+    FAIL() << "overwrote " << path();
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path()), std::string::npos) << what;
+    EXPECT_NE(what.find("already exists"), std::string::npos) << what;
+    EXPECT_NE(what.find("--overwrite"), std::string::npos) << "says how to allow it: " << what;
+  }
+  EXPECT_EQ(read_bytes(path()), before);
+  // Asked explicitly, the writer replaces it.
+  RecordingWriterOptions options;
+  options.overwrite = true;
+  {
+    RecordingWriter w(path(), header(), options);
+    ASSERT_TRUE(w.event(7, EventKind::kInfo, 7.0, "second"));
+    w.close();
+  }
+  const Recording rec = read_recording(path());
+  EXPECT_EQ(rec.stop, ReadStop::kEndOfFile) << rec.stop_detail;
+  ASSERT_EQ(rec.events.size(), 2u);  // INFO + STOP: nothing of the first recording
+  EXPECT_EQ(rec.events[0].detail, "second");
+}
+
+TEST_F(Recordings, SymbolicLinksAreNeverFollowed) {
+  const std::string target = path("target.txt");
+  write_bytes(target, "precious");
+  fs::create_symlink(target, path("link.ffrec"));
+  fs::create_symlink(path("nowhere.txt"), path("dangling.ffrec"));
+  RecordingWriterOptions overwrite;
+  overwrite.overwrite = true;
+  for (const bool allow : {false, true}) {
+    for (const char* name : {"link.ffrec", "dangling.ffrec"}) {
+      try {
+        RecordingWriter w(path(name), header(), allow ? overwrite : RecordingWriterOptions{});
+        FAIL() << "wrote through " << name << (allow ? " with overwrite" : "");
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("symbolic link"), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(read_bytes(target), "precious");
+  EXPECT_FALSE(fs::exists(path("nowhere.txt"))) << "created the dangling link's target";
+  EXPECT_TRUE(fs::is_symlink(path("link.ffrec")));
+}
+
+// ---------------------------------------------------------------- write failures
+
+// The descriptor this process holds open on `file`, or -1.
+int descriptor_of(const std::string& file) {
+  const fs::path wanted = fs::canonical(file);
+  for (const auto& entry : fs::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    const fs::path target = fs::read_symlink(entry.path(), ec);
+    if (!ec && target == wanted) return std::stoi(entry.path().filename().string());
+  }
+  return -1;
+}
+
+// The disk fills up in the middle of a run: the writer's descriptor is
+// replaced by /dev/full (every write: ENOSPC).
+TEST_F(Recordings, AWriteFailureIsVisibleToTheLoopOnStderrAndAtClose) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  RecordingWriterOptions options;
+  options.drain_period = milliseconds(1);
+  RecordingWriter w(path(), header(), options);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(w.event(k, EventKind::kInfo, k, "before"));
+  w.flush();
+  EXPECT_FALSE(w.failed());
+  EXPECT_TRUE(w.error().empty());
+  const int fd = descriptor_of(path());
+  ASSERT_GE(fd, 0);
+  const int full = ::open("/dev/full", O_WRONLY | O_CLOEXEC);
+  ASSERT_GE(full, 0);
+  ASSERT_EQ(::dup2(full, fd), fd);
+  ::close(full);
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(w.event(10, EventKind::kInfo, 10, "lost"));  // in the ring: not yet written
+  const auto give_up = Clock::now() + std::chrono::seconds(5);
+  while (!w.failed() && Clock::now() < give_up) std::this_thread::sleep_for(milliseconds(1));
+  // The writer thread has printed its line by now: it prints before the
+  // drain ends, and flush() waits for the drain.
+  EXPECT_THROW(w.flush(), std::runtime_error);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(w.failed()) << "the loop is never told";
+  EXPECT_EQ(w.error_number(), ENOSPC);
+  EXPECT_NE(std::string(w.error()).find("No space left on device"), std::string::npos) << w.error();
+  EXPECT_NE(err.find(path()), std::string::npos) << "stderr: " << err;
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << "stderr: " << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one line: " << err;
+  EXPECT_FALSE(w.event(11, EventKind::kInfo, 11, "after")) << "a push after the failure";
+  EXPECT_EQ(w.dropped(), 0u) << "a failure is not a full ring";
+  try {
+    w.close();
+    FAIL() << "close() hid the failure";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos);
+  }
+  // The file keeps everything written before the failure, and no STOP.
+  const Recording rec = read_recording(path());
+  EXPECT_EQ(rec.stop, ReadStop::kEndOfFile) << rec.stop_detail;
+  ASSERT_EQ(rec.events.size(), 10u);
+  EXPECT_EQ(rec.events.back().detail, "before");
+}
+
+// A file size limit (RLIMIT_FSIZE, SIGXFSZ ignored: EFBIG) cuts a write in
+// the middle of a record. The recording then ends at the last complete
+// record, followed by Event WRITER_FAILED.
+TEST_F(Recordings, AWriteCutInARecordEndsWithTheLastCompleteOneAndWriterFailed) {
+  const std::string file = path();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int code = 10;
+    try {
+      ::signal(SIGXFSZ, SIG_IGN);
+      RecordingWriter w(file, header());
+      const std::string detail(100, 'x');  // every INFO record the same size
+      w.event(1, EventKind::kInfo, 0.0, detail);
+      w.flush();
+      const auto header_and_one = fs::file_size(file);
+      w.event(1, EventKind::kInfo, 1.0, detail);
+      w.flush();
+      const auto record = fs::file_size(file) - header_and_one;
+      // Room for 3 more records and all but one byte of a 4th.
+      const rlimit limit{fs::file_size(file) + 4 * record - 1, RLIM_INFINITY};
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(11);
+      for (int k = 2; k < 8; ++k) w.event(1, EventKind::kInfo, k, detail);  // one drain
+      try {
+        w.flush();
+        code = 12;  // the limit did not bite
+      } catch (const std::runtime_error&) {
+        code = w.error_number() == EFBIG ? 0 : 13;
+      }
+      try {
+        w.close();
+        code = 14;
+      } catch (const std::runtime_error&) {
+      }
+    } catch (...) {
+      code = 15;
+    }
+    _exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "10 ctor, 11 setrlimit, 12 no failure, 13 errno, 14 close";
+
+  const Recording rec = read_recording(file);
+  EXPECT_EQ(rec.stop, ReadStop::kEndOfFile) << "a cut record is left: " << rec.stop_detail;
+  ASSERT_EQ(rec.events.size(), 6u) << "2 before the limit, 3 within it, WRITER_FAILED";
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(rec.events[k].value, k);
+  const EventEntry& last = rec.events.back();
+  EXPECT_EQ(last.kind, EventKind::kWriterFailed);
+  EXPECT_EQ(last.value, EFBIG);
+  EXPECT_NE(last.detail.find("File too large"), std::string::npos) << last.detail;
+  EXPECT_EQ(event_kind_name(last.kind), "writer_failed");
 }
 
 TEST_F(Recordings, AFullRingCountsDropsInsteadOfBlocking) {
