@@ -82,8 +82,8 @@ int run(int argc, char** argv) {
     }
     const dds::EndpointStatus link = commands.status();
     monitor.update(wall_ns, link);
-    const SupervisorOutput safety =
-        supervisor.update({now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0});
+    const SupervisorOutput safety = supervisor.update(
+        {now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0, newest.force_n});
     if (safety.status_changed) monitor.status_changed(wall_ns, safety);
 
     // Apply, publish, record, step. In FAULT the applied command is zero and
@@ -118,7 +118,7 @@ int run(int argc, char** argv) {
     states.write(state);
     recording.state_sent(state);
     recording.slave_step({wall_ns, out, applied, state.status, fault ? 0.0 : safety.hold_factor,
-                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied)});
+                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied), now_ns});
     if (fault) continue;  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);

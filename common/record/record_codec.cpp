@@ -228,6 +228,7 @@ void to_proto(const SlaveStepEntry& e, record::SlaveStep& out) {
   d.set_p_hat(e.diagnostics.p_hat);
   d.set_w_eps_norm(e.diagnostics.w_eps_norm);
   d.set_w_alpha_norm(e.diagnostics.w_alpha_norm);
+  out.set_monotonic_ns(e.monotonic_ns);
 }
 
 void to_proto(std::int64_t stamp_ns, EventKind kind, double value, std::string_view detail,
@@ -315,6 +316,7 @@ std::optional<RecordBody> body_from_proto(const record::Record& r) {
       e.applied = from_proto(m.applied());
       e.status = static_cast<SlaveStatus>(m.status());
       e.hold_factor = m.hold_factor();
+      e.monotonic_ns = m.monotonic_ns();
       e.diagnostics = {m.diagnostics().s(),          m.diagnostics().z(),
                        m.diagnostics().alpha_n(),    m.diagnostics().p_hat(),
                        m.diagnostics().w_eps_norm(), m.diagnostics().w_alpha_norm()};

@@ -1,6 +1,7 @@
 #include "common/safety/safety_supervisor.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace ffteleop {
 
@@ -56,6 +57,11 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
       cause_ = HoldCause::kNone;
       deadline_misses_in_a_row_ = 0;
       fresh_in_a_row_ = 0;
+      // A ramp of a command that is already near zero would change nothing
+      // but the start of every run (docs/reliability.md, "Safe hold").
+      if (std::abs(in.command_force_n) * (1.0 - hold_factor_) <= p_.max_activation_step_n) {
+        hold_factor_ = 1.0;
+      }
     }
   }
 

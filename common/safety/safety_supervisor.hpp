@@ -8,7 +8,8 @@
 // the controller keeps running, so the tool is slowed and backed off, never
 // jerked. After an unbroken run of fresh commands it is ACTIVE again and the
 // factor ramps back to one, on every activation (the first one and a
-// restarted slave's too). Pure: it steps on (inputs, now), now on the
+// restarted slave's too) unless the whole step it would ramp is at most
+// safety.max_activation_step_n. Pure: it steps on (inputs, now), now on the
 // monotonic clock, so a step of the wall clock neither holds nor keeps it active.
 #pragma once
 
@@ -25,6 +26,7 @@ struct SupervisorInput {
   bool command_accepted = false;            // at least one fresh command this period
   std::uint64_t deadline_missed_total = 0;  // DDS counter (monotonic)
   bool writer_alive = true;                 // DDS liveliness of the command writer
+  double command_force_n = 0.0;             // the last accepted command's Fh
 };
 
 enum class HoldCause : std::uint8_t { kNone, kNeverReceived, kTimeout, kDeadline, kLiveliness };

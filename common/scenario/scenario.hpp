@@ -109,6 +109,9 @@ struct SafetyParams {
   int fresh_commands_to_resume = 20;
   // ... arriving with no gap longer than this between two of them.
   double resume_max_gap_s = 0.005;
+  // On activation the applied command steps by at most this much; a larger
+  // step is ramped over resume_ramp_s. A paper run activates at Fh ≈ 0.4 mN.
+  double max_activation_step_n = 0.001;
   // Larger commands are rejected as out of range. The derivative bounds keep
   // the controller's products finite; the paper's operator peaks at 0.12 N/s
   // and 2.9 N/s² (docs/reliability.md, "Bounded commands").

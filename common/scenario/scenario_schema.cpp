@@ -211,6 +211,7 @@ std::vector<Field> fields(Scenario& s) {
       {"safety.resume_max_gap_s",
        &s.safety.resume_max_gap_s,
        {.lo = 0.0, .hi = 10.0, .lo_open = true}},
+      {"safety.max_activation_step_n", &s.safety.max_activation_step_n, kNonNegative},
       {"safety.max_abs_operator_force_n", &s.safety.max_abs_operator_force_n, kPositive},
       {"safety.max_abs_operator_force_rate_nps",
        &s.safety.max_abs_operator_force_rate_nps,

@@ -134,28 +134,23 @@ void FaultTest::expect_safe_through(const Recording& slave, const std::vector<Fa
   const double limit_n = scenario_.actuator.max_abs_force_n;
   const double rate_nps = scenario_.actuator.max_abs_force_rate_nps;
   ASSERT_FALSE(slave.slave_steps.empty());
-  bool ever_active = false;
   for (std::size_t k = 0; k < slave.slave_steps.size(); ++k) {
     const SlaveStepEntry& s = slave.slave_steps[k];
     ASSERT_LE(std::abs(s.out.control_force_n), limit_n);
     ASSERT_LE(std::abs(s.out.control_force_dot_nps), rate_nps * (1 + 1e-9));
-    const bool first_active = !ever_active && s.status == SlaveStatus::kActive;
-    ever_active = ever_active || first_active;
     if (k == 0) continue;
     const SlaveStepEntry& prev = slave.slave_steps[k - 1];
-    const double dt_s = static_cast<double>(s.stamp_ns - prev.stamp_ns) * 1e-9;
+    const double dt_s = testing::supervisor_dt_s(prev, s);
     // No step: Fc moves at most at the rate limit, the hold factor at its
-    // ramps, except where a slave that never applied a command starts (the
-    // supervisor's documented full start; Fc still obeys its rate limit).
+    // ramps, on every activation (the first one too, unless negligible).
     ASSERT_LE(std::abs(s.out.control_force_n - prev.out.control_force_n),
               rate_nps * (dt_s + period_s) + 1e-9)
         << "Fc step at " << s.stamp_ns;
-    if (first_active) continue;
-    ASSERT_LE(s.hold_factor, prev.hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
-    ASSERT_GE(s.hold_factor, prev.hold_factor - dt_s / scenario_.safety.hold_ramp_s - 1e-9);
+    ASSERT_TRUE(testing::hold_factor_follows_ramps(prev, s, scenario_.safety))
+        << "hold factor " << prev.hold_factor << " -> " << s.hold_factor << " at " << s.stamp_ns;
   }
-  // netem here neither reorders nor duplicates, and a held slave forgets the
-  // old stream: no command of a restarted or resumed master is refused.
+  // netem here neither reorders nor duplicates, and a restarted master is a
+  // new stream, taken once the dead one is silent: no command is refused.
   for (const ReceivedCommandEntry& c : slave.commands_received) {
     ASSERT_TRUE(c.accepted) << "seq " << c.command.seq
                             << " refused: " << reject_reason_name(c.reject_reason);
@@ -378,6 +373,8 @@ TEST_F(FaultTest, SigstopOfTheMasterForHalfASecond) {
       master->signal(SIGCONT);
       faults.push_back(
           {"SIGSTOP master 0.5 s, seed " + std::to_string(seed), stop_ns, rt::realtime_ns()});
+      // The master's own stall: the fault under test, no evidence of a slow machine.
+      note_injected_pause("master.rec", stop_ns, faults.back().clear_ns, faults.back().what);
     }
     ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
         << slave->log();

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,30 @@
 #include "tests/support/stall_evidence.hpp"
 
 namespace ffteleop::testing {
+
+// Time between two slave steps on the supervisor's clock (monotonic), which
+// the ramps follow; the wall-clock stamps differ from it by the clock reads.
+inline double supervisor_dt_s(const SlaveStepEntry& previous, const SlaveStepEntry& step) {
+  const bool monotonic = previous.monotonic_ns != 0 && step.monotonic_ns != 0;
+  return static_cast<double>(monotonic ? step.monotonic_ns - previous.monotonic_ns
+                                       : step.stamp_ns - previous.stamp_ns) *
+         1e-9;
+}
+
+// The hold factor between two slave steps follows its ramps (docs/reliability.md,
+// "Safe hold"), except at an activation whose whole step is at most
+// safety.max_activation_step_n, where it may go to 1 at once.
+inline bool hold_factor_follows_ramps(const SlaveStepEntry& previous, const SlaveStepEntry& step,
+                                      const SafetyParams& safety) {
+  const double dt_s = supervisor_dt_s(previous, step);
+  const bool activation_step =
+      previous.status != SlaveStatus::kActive && step.status == SlaveStatus::kActive &&
+      step.hold_factor == 1.0 &&
+      std::abs(step.applied.force_n) * (1.0 - previous.hold_factor) <= safety.max_activation_step_n;
+  return (activation_step ||
+          step.hold_factor <= previous.hold_factor + dt_s / safety.resume_ramp_s + 1e-9) &&
+         step.hold_factor >= previous.hold_factor - dt_s / safety.hold_ramp_s - 1e-9;
+}
 
 class LiveFixture : public ::testing::Test {
  protected:

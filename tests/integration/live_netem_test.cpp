@@ -156,11 +156,14 @@ TEST_F(LiveNetemTest, PaperScenarioThroughNetemMatchesTheOfflineSimulatorWithThe
 // commands are the newest when they arrive, and the gaps between those are
 // p50 4.8 ms, p99 22 ms, max 38 ms over 200 s (N(100 ms, 10 ms) delays, 5 %
 // loss, simulated with numpy). The default 20 ms would hold on every p99 gap;
-// 50 ms keeps a margin over the worst.
+// 50 ms keeps a margin over the worst. For the same reason the resume run
+// may hold gaps of up to 40 ms (the default 5 ms is a clean link's).
 TEST_F(LiveNetemTest, JitterAndLossKeepTheSlaveActiveAndTheDelaysFollowTheSpec) {
   const std::string spec = "delay 100ms 10ms distribution normal loss 5%";
-  const LiveResult r = run("tuning", spec, spec,
-                           {"simulation.duration_s=20", "safety.command_timeout_s=0.05"}, 20.6);
+  const LiveResult r = run(
+      "tuning", spec, spec,
+      {"simulation.duration_s=20", "safety.command_timeout_s=0.05", "safety.resume_max_gap_s=0.04"},
+      20.6);
   const Recording& slave = r.recordings[1];
   bool active = false;
   std::size_t held_after_active = 0;

@@ -88,10 +88,8 @@ TEST_F(LiveTest, KillMinus9OfTheMasterHoldsSafelyAndARestartedMasterResumes) {
     if (first_hold != nullptr && previous != nullptr && back_active == nullptr &&
         previous->status == SlaveStatus::kSafeHold) {
       // While held, the applied command ramps at the configured rate, in time: no step.
-      const double dt_s = static_cast<double>(s.stamp_ns - previous->stamp_ns) * 1e-9;
-      EXPECT_LE(s.hold_factor,
-                previous->hold_factor + dt_s / scenario_.safety.resume_ramp_s + 1e-9);
-      EXPECT_GE(s.hold_factor, previous->hold_factor - dt_s / scenario_.safety.hold_ramp_s - 1e-9);
+      EXPECT_TRUE(testing::hold_factor_follows_ramps(*previous, s, scenario_.safety))
+          << previous->hold_factor << " -> " << s.hold_factor;
     }
     if (first_hold != nullptr && back_active == nullptr && s.stamp_ns > restart_ns &&
         s.status == SlaveStatus::kActive) {

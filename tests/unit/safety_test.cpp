@@ -16,7 +16,7 @@ class Supervisor : public ::testing::Test {
  protected:
   SupervisorOutput tick(bool accepted, bool alive = true) {
     now_ += kMs;
-    return supervisor_.update({now_, accepted, deadline_total_, alive});
+    return supervisor_.update({now_, accepted, deadline_total_, alive, force_n_});
   }
   SupervisorOutput activate() {
     SupervisorOutput out;
@@ -30,6 +30,7 @@ class Supervisor : public ::testing::Test {
   SafetySupervisor supervisor_{params_};
   std::int64_t now_ = 0;
   std::uint64_t deadline_total_ = 0;
+  double force_n_ = 0.3;  // the last accepted command: large enough to be ramped
 };
 
 TEST_F(Supervisor, StartsInSafeHoldUntilEnoughFreshCommands) {
@@ -43,6 +44,12 @@ TEST_F(Supervisor, StartsInSafeHoldUntilEnoughFreshCommands) {
   EXPECT_TRUE(out.status_changed);
   // Every activation ramps, the first one too (a restarted slave's is a first).
   EXPECT_NEAR(out.hold_factor, 0.001 / params_.resume_ramp_s, 1e-12);
+}
+
+// ... unless the whole step is negligible, as at the start of a paper run.
+TEST_F(Supervisor, ActivatesWithoutARampWhenTheStepIsBelowTheBound) {
+  force_n_ = 0.0004;
+  EXPECT_EQ(activate().hold_factor, 1.0);
 }
 
 TEST_F(Supervisor, TimeoutEntersSafeHoldAndRampsTheCommandDownWithoutAStep) {
@@ -173,7 +180,7 @@ class SlaveLoop : public ::testing::Test {
         accepted = true;
       }
     }
-    return supervisor_.update({now_, accepted, 0, true});
+    return supervisor_.update({now_, accepted, 0, true, newest_.force_n});
   }
   // Stream `stream` sends seq first..last, one per period.
   SupervisorOutput send(std::uint64_t stream, std::uint64_t first, std::uint64_t last) {
