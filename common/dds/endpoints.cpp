@@ -38,6 +38,25 @@ std::int64_t realtime_now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+// A sample whose enum has no core value: every other field converted exactly
+// (from_wire() of a copy with the enum replaced by a valid one), the enum set
+// to a safe stand-in. Returns the value received.
+std::int64_t from_wire_with_bad_enum(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
+  ffteleop::msg::ForceCommand copy = in;
+  copy.phase(ffteleop::msg::MOVE);
+  (void)from_wire(copy, out);
+  out.phase = OperatorPhase::kMove;
+  return static_cast<std::int64_t>(in.phase());
+}
+
+std::int64_t from_wire_with_bad_enum(const ffteleop::msg::SlaveState& in, SlaveState& out) {
+  ffteleop::msg::SlaveState copy = in;
+  copy.status(ffteleop::msg::FAULT);
+  (void)from_wire(copy, out);
+  out.status = SlaveStatus::kFault;  // what a reader must assume of a slave it cannot read
+  return static_cast<std::int64_t>(in.status());
+}
+
 // Fast DDS marks an unknown time as c_TimeInvalid (negative seconds) or zero.
 std::int64_t stamp_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   if (t.seconds() < 0 || t == eprosima::fastrtps::rtps::c_RTPSTimeZero) return 0;
@@ -211,9 +230,12 @@ class ReaderBase {
     while (n < out.size() && reader_->take_next_sample(&wire, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;  // an instance-state change, not a sample
       Received<Core>& slot = out[n];
-      if (!from_wire(wire, slot.sample)) {
+      slot.wire_valid = from_wire(wire, slot.sample);
+      slot.wire_enum = 0;
+      if (!slot.wire_valid) {
+        // Delivered, not dropped, so that the caller records it as rejected.
+        slot.wire_enum = from_wire_with_bad_enum(wire, slot.sample);
         counters_.rejected_total.fetch_add(1, std::memory_order_relaxed);
-        continue;
       }
       slot.source_stamp_ns = stamp_ns(info.source_timestamp);
       slot.reception_stamp_ns = stamp_ns(info.reception_timestamp);

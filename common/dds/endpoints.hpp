@@ -31,8 +31,8 @@ struct EndpointStatus {
   // Currently matched remote endpoints. After a kill -9 it stays up until the
   // participant lease of the profile expires (seconds), unlike alive_writers.
   std::int32_t matched = 0;
-  // Reader only: samples dropped because they had no exact core value (an
-  // enum out of range, from a foreign or newer writer).
+  // Reader only: samples taken that had no exact core value (an enum out of
+  // range, from a foreign or newer writer), delivered with wire_valid false.
   std::uint64_t rejected_total = 0;
 };
 
@@ -41,6 +41,14 @@ struct Received {
   Sample sample;
   std::int64_t source_stamp_ns = 0;     // writer's CLOCK_REALTIME per DDS, 0 if unknown
   std::int64_t reception_stamp_ns = 0;  // DDS reception time, else CLOCK_REALTIME at take()
+  // False when the sample's enum (ForceCommand::phase, SlaveState::status)
+  // carries a value the IDL does not define. Every numeric field is then
+  // still converted exactly, but the enum is set to a safe stand-in
+  // (OperatorPhase::kMove, SlaveStatus::kFault) and wire_enum holds the value
+  // received. The caller must not act on such a sample: it records it as
+  // rejected (RejectReason::kBadEnum) and skips the validator.
+  bool wire_valid = true;
+  std::int64_t wire_enum = 0;  // the enum's value on the wire when !wire_valid, else 0
 };
 
 // Called on a Fast DDS thread when samples arrive, for event-driven readers
@@ -55,6 +63,8 @@ using DataAvailable = std::function<void()>;
 //   BEST_EFFORT it never waits for a reader. False on a DDS error.
 // - take() moves every sample available now into `out`, oldest first, up to
 //   out.size(), and returns how many. Never blocks; no allocation per call.
+//   A sample whose enum is out of range is delivered too, flagged
+//   (Received::wire_valid false) and counted in status().rejected_total.
 // - wait_for_match() blocks the caller (not for the real-time loop) until at
 //   least one remote endpoint matches, or the timeout; true if matched.
 // - status() may be called from any thread, lock-free.

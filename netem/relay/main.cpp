@@ -149,7 +149,10 @@ class Direction {
     std::size_t n;
     while ((n = reader_->take(batch_)) > 0) {
       const std::int64_t now = now_ns();
-      for (std::size_t i = 0; i < n; ++i) link_.arrive(now, batch_[i].sample);
+      // A sample with an undefined enum cannot be sent on as it came: not relayed.
+      for (std::size_t i = 0; i < n; ++i) {
+        if (batch_[i].wire_valid) link_.arrive(now, batch_[i].sample);
+      }
     }
     release();
   }

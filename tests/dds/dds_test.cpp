@@ -18,6 +18,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -25,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -33,6 +35,7 @@
 #include "common/dds/conversions.hpp"
 #include "common/dds/endpoints.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/participant_core.hpp"
 #include "gtest/gtest.h"
 #include "tests/dds/test_domain.hpp"
 #include "tests/dds/test_samples.hpp"
@@ -427,6 +430,107 @@ TEST_F(InProcessTest, SamplesArriveIntactWithSaneStamps) {
   // Nothing more than what was written.
   EXPECT_EQ(command_reader.take(commands), 0u);
   EXPECT_EQ(command_reader.status().rejected_total, 0u);
+}
+
+// A writer that sends the IDL types as they are, enums included: what a
+// foreign or newer writer may put on the wire.
+class RawWriter {
+ public:
+  RawWriter(Participant& participant, fdds::Topic* topic, const std::string& profile)
+      : core_(participant.core()) {
+    fdds::DataWriterQos qos;
+    EXPECT_EQ(core_->publisher->get_datawriter_qos_from_profile(profile, qos),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+    writer_ = core_->publisher->create_datawriter(topic, qos);
+  }
+  ~RawWriter() {
+    if (writer_ != nullptr) core_->publisher->delete_datawriter(writer_);
+  }
+  RawWriter(const RawWriter&) = delete;
+  RawWriter& operator=(const RawWriter&) = delete;
+  bool ok() const { return writer_ != nullptr; }
+  bool write(void* sample) { return writer_->write(sample); }
+  bool wait_for_match() const {
+    return eventually(
+        [&] {
+          fdds::PublicationMatchedStatus status;
+          writer_->get_publication_matched_status(status);
+          return status.current_count > 0;
+        },
+        std::chrono::duration_cast<std::chrono::milliseconds>(kMatchTimeout));
+  }
+
+ private:
+  std::shared_ptr<detail::ParticipantCore> core_;
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+// Sends samples until one arrives; returns how many take() delivered.
+template <typename Reader, typename Sample>
+std::size_t write_until_taken(RawWriter& writer, void* wire, Reader& reader,
+                              std::span<Received<Sample>> out) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    EXPECT_TRUE(writer.write(wire));
+    std::size_t n = 0;
+    if (eventually([&] { return (n = reader.take(out)) > 0; }, 200ms)) return n;
+  }
+  return 0;
+}
+
+// A sample whose enum has no meaning is not lost inside take(): it is
+// delivered flagged, every other field exact and the enum a safe stand-in,
+// so that the caller can record it as rejected.
+TEST_F(InProcessTest, SamplesWithAnUndefinedEnumAreDeliveredFlagged) {
+  RawWriter raw_commands(master_, master_.core()->command_topic, "ffteleop_command_writer");
+  RawWriter raw_states(slave_, slave_.core()->state_topic, "ffteleop_state_writer");
+  ASSERT_TRUE(raw_commands.ok() && raw_states.ok());
+  CommandReader command_reader(slave_);
+  StateReader state_reader(master_);
+  ASSERT_TRUE(raw_commands.wait_for_match());
+  ASSERT_TRUE(raw_states.wait_for_match());
+  ASSERT_TRUE(command_reader.wait_for_match(kMatchTimeout));
+  ASSERT_TRUE(state_reader.wait_for_match(kMatchTimeout));
+
+  std::array<Received<ForceCommand>, 4> commands;
+  ffteleop::msg::ForceCommand command_wire;
+  to_wire(command_for(7), command_wire);
+  command_wire.phase(static_cast<ffteleop::msg::OperatorPhase>(7));
+  ASSERT_EQ(write_until_taken(raw_commands, &command_wire, command_reader,
+                              std::span<Received<ForceCommand>>(commands)),
+            1u)
+      << "the sample was dropped inside take()";
+  EXPECT_FALSE(commands[0].wire_valid);
+  EXPECT_EQ(commands[0].wire_enum, 7);
+  ForceCommand expected_command = command_for(7);
+  expected_command.phase = OperatorPhase::kMove;
+  EXPECT_TRUE(bit_equal(commands[0].sample, expected_command)) << "numeric fields converted";
+  EXPECT_GT(commands[0].source_stamp_ns, 0);
+  EXPECT_GT(commands[0].reception_stamp_ns, 0);
+  EXPECT_GE(command_reader.status().rejected_total, 1u);
+
+  // A valid sample after it is delivered as valid (the flag is per sample).
+  to_wire(command_for(8), command_wire);
+  ASSERT_EQ(write_until_taken(raw_commands, &command_wire, command_reader,
+                              std::span<Received<ForceCommand>>(commands)),
+            1u);
+  EXPECT_TRUE(commands[0].wire_valid);
+  EXPECT_EQ(commands[0].wire_enum, 0);
+  EXPECT_TRUE(bit_equal(commands[0].sample, command_for(8)));
+
+  std::array<Received<SlaveState>, 4> states;
+  ffteleop::msg::SlaveState state_wire;
+  to_wire(state_for(4), state_wire);  // ACTIVE
+  state_wire.status(static_cast<ffteleop::msg::SlaveStatus>(0x100));
+  ASSERT_EQ(write_until_taken(raw_states, &state_wire, state_reader,
+                              std::span<Received<SlaveState>>(states)),
+            1u)
+      << "the sample was dropped inside take()";
+  EXPECT_FALSE(states[0].wire_valid);
+  EXPECT_EQ(states[0].wire_enum, 0x100);
+  SlaveState expected_state = state_for(4);
+  expected_state.status = SlaveStatus::kFault;
+  EXPECT_TRUE(bit_equal(states[0].sample, expected_state)) << "numeric fields converted";
+  EXPECT_GE(state_reader.status().rejected_total, 1u);
 }
 
 // The reception stamp is Fast DDS's (when the sample reached the reader), not
