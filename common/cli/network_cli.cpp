@@ -5,6 +5,7 @@ namespace ffteleop {
 namespace po = boost::program_options;
 
 void NetworkCli::add_to(po::options_description& options, const std::string& role) {
+  role_ = role;
   identity_ = role;
   options.add_options()(
       "discovery", po::value(&discovery_),
@@ -25,7 +26,7 @@ void NetworkCli::add_to(po::options_description& options, const std::string& rol
                                        "permissions-NAME.p7s)");
 }
 
-dds::NetworkOptions NetworkCli::resolve() const {
+dds::NetworkOptions NetworkCli::resolve(std::ostream* warnings) const {
   dds::NetworkOptions n;
   if (!discovery_.empty()) {
     const auto mode = dds::parse_discovery(discovery_);
@@ -61,6 +62,9 @@ dds::NetworkOptions NetworkCli::resolve() const {
   n.secure_dir = secure_dir_;
   n.identity = identity_;
   if (const auto problem = dds::find_problem(n)) throw po::error(*problem);
+  if (const auto warning = dds::unsecured_traffic_warning(n); warning && warnings != nullptr) {
+    *warnings << "ffteleop-" << role_ << ": warning: " << *warning << std::endl;
+  }
   return n;
 }
 

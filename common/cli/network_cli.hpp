@@ -6,6 +6,7 @@
 #pragma once
 
 #include <boost/program_options.hpp>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -20,10 +21,15 @@ class NetworkCli {
 
   // After notify(): the mode implied when --discovery is not given (--peer:
   // unicast, --discovery-server: server, --interface: multicast, else
-  // loopback), checked. Throws boost::program_options::error.
-  dds::NetworkOptions resolve() const;
+  // loopback), checked. Throws boost::program_options::error. When the
+  // traffic may leave this host without --secure, writes one line to
+  // `warnings` (null: none), "ffteleop-<role>: warning: DDS traffic on
+  // <interfaces> is not authenticated or encrypted; use --secure DIR"
+  // (dds::unsecured_traffic_warning()).
+  dds::NetworkOptions resolve(std::ostream* warnings = &std::cerr) const;
 
  private:
+  std::string role_;
   std::string discovery_;
   std::vector<std::string> interfaces_;
   std::vector<std::string> peers_;

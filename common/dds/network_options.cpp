@@ -13,6 +13,12 @@ bool is_ipv4(const std::string& text) {
   return inet_pton(AF_INET, text.c_str(), &addr) == 1;
 }
 
+// 127.0.0.0/8: traffic that never leaves the host.
+bool is_loopback_ipv4(const std::string& text) {
+  in_addr addr{};
+  return inet_pton(AF_INET, text.c_str(), &addr) == 1 && (ntohl(addr.s_addr) >> 24) == 127;
+}
+
 }  // namespace
 
 std::string_view discovery_name(Discovery d) {
@@ -95,6 +101,19 @@ std::optional<std::string> find_problem(const NetworkOptions& n) {
     }
   }
   return std::nullopt;
+}
+
+std::optional<std::string> unsecured_traffic_warning(const NetworkOptions& n) {
+  if (n.discovery == Discovery::kLoopback || !n.secure_dir.empty()) return std::nullopt;
+  std::string where;
+  for (const std::string& a : n.interfaces) {
+    if (is_loopback_ipv4(a)) continue;
+    where += (where.empty() ? "" : ", ") + a;
+  }
+  // Interfaces given, all of them loopback: nothing leaves the host.
+  if (where.empty() && !n.interfaces.empty()) return std::nullopt;
+  if (where.empty()) where = "every interface";
+  return "DDS traffic on " + where + " is not authenticated or encrypted; use --secure DIR";
 }
 
 }  // namespace ffteleop::dds

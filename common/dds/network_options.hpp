@@ -53,4 +53,12 @@ std::string server_partition(int domain_id);
 // returns the first problem, phrased for the command line, or nullopt.
 std::optional<std::string> find_problem(const NetworkOptions& network);
 
+// Without DDS Security, anyone on the network can read the commands and
+// states, and send their own. When `network` lets DDS traffic leave this host
+// (a discovery mode other than loopback, on some interface outside
+// 127.0.0.0/8) and no --secure DIR is set, the warning to print, e.g. "DDS
+// traffic on 10.0.0.2 is not authenticated or encrypted; use --secure DIR"
+// ("on every interface" when no --interface restricts it); else nullopt.
+std::optional<std::string> unsecured_traffic_warning(const NetworkOptions& network);
+
 }  // namespace ffteleop::dds
