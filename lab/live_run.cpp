@@ -35,6 +35,17 @@ LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, Control
   run.controller = kind;
   run.slave_recording = (dir / "slave.rec").string();
   run.master_recording = (dir / "master.rec").string();
+  // The folder is this run's: recordings left there by an earlier or
+  // interrupted run of it (`ffteleop run` again, a resumed sweep) are removed
+  // here, deliberately, because master and slave never overwrite one. A
+  // symbolic link is removed itself, not its target.
+  for (const std::string& old : {run.slave_recording, run.master_recording}) {
+    std::error_code ec;
+    fs::remove(old, ec);
+    if (ec) {
+      throw std::runtime_error(old + ": cannot remove the previous recording: " + ec.message());
+    }
+  }
   const int master_domain = settings.domain_id;
   const int slave_domain = settings.link ? settings.domain_id + 1 : settings.domain_id;
   // The master runs until its last command, sent at the scenario's end, has

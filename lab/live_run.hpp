@@ -23,7 +23,9 @@ struct LiveSettings {
   std::string secure_dir;               // DDS Security for all three; empty: off
 };
 
-// Writes scenario.pbtxt, the recordings, netem.json and the logs into `dir`.
+// Writes scenario.pbtxt, the recordings, netem.json and the logs into `dir`;
+// slave.rec and master.rec already there (an earlier run into the same
+// folder) are removed first.
 // Throws std::runtime_error when a child fails (its last line and log named),
 // the run overruns, or the group is interrupted (every child stopped first).
 LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, ControllerKind kind,

@@ -15,7 +15,10 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "dds-profiles", po::value(&dds_profiles),
       "Fast DDS XML profiles file (default: deploy/dds/ffteleop_profiles.xml)")(
       "record", po::value(&record_path)->default_value(record_path),
-      "recording file (length-delimited protobuf); every sample, step and event goes there")(
+      "recording file (length-delimited protobuf); every sample, step and event goes there; "
+      "an existing file is refused unless --overwrite is given")(
+      "overwrite", po::bool_switch(&overwrite_recording),
+      "replace the --record file if it exists (symbolic links are refused either way)")(
       "rt", po::bool_switch(&rt.enabled),
       "SCHED_FIFO + mlockall (warns and goes on if not permitted)")(
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),

@@ -13,6 +13,9 @@ struct LiveOptions {
   int domain_id = 0;
   std::string dds_profiles;  // empty: the installed/source default
   std::string record_path;   // never empty (validate())
+  // --overwrite: replace an existing --record file. Off, the recording
+  // refuses one (RecordingWriterOptions::overwrite).
+  bool overwrite_recording = false;
   rt::RtOptions rt;
   dds::NetworkOptions network;  // set by validate()
 
