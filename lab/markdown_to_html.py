@@ -7,6 +7,12 @@ next to report.md. Python-Markdown (Debian's python3-markdown) with the `tables`
 of the first heading. Image and link targets are kept as the Markdown has them
 (relative), so the HTML belongs in the Markdown's directory: --out defaults to it.
 
+A report holds strings from recordings (command lines, host names, scenario names),
+which anyone who can write a recording chooses. So no HTML in the Markdown is passed
+through: raw tags come out as text. The rendered page is then rebuilt from a short
+list of the tags and attributes Markdown itself produces, with every text and attribute
+escaped and only relative, http(s) and mailto targets kept for links and images.
+
 Prints the path written on stdout. Errors: one line on stderr, exit 1 (bad input) or 2
 (bad arguments). An image the page links to but that does not exist is a warning.
 """
@@ -67,6 +73,105 @@ class InputError(Exception):
     """The Markdown cannot be read or the HTML cannot be written."""
 
 
+# What the page keeps of the rendered HTML: the tags Python-Markdown (with EXTENSIONS)
+# writes and, for each, the attributes it may carry.
+ALLOWED_TAGS = {
+    "a": ("href", "title"), "blockquote": (), "br": (), "code": ("class",), "em": (),
+    "h1": ("id",), "h2": ("id",), "h3": ("id",), "h4": ("id",), "h5": ("id",), "h6": ("id",),
+    "hr": (), "img": ("src", "alt", "title"), "li": (), "ol": ("start",), "p": (), "pre": (),
+    "strong": (), "table": (), "tbody": (), "td": ("align", "style"), "th": ("align", "style"),
+    "thead": (), "tr": (), "ul": (),
+}
+VOID_TAGS = {"br", "hr", "img"}
+URL_ATTRIBUTES = {"href", "src"}
+SAFE_SCHEMES = {"http", "https", "mailto"}
+SAFE_STYLE = re.compile(r"text-align: *(left|right|center);?")
+SAFE_CLASS = re.compile(r"language-[A-Za-z0-9_+.-]+")
+
+
+def is_safe_url(url):
+    """A relative target, or one whose scheme is http, https or mailto."""
+    # Browsers ignore control characters and spaces inside a scheme ("java\tscript:").
+    squeezed = re.sub(r"[\x00-\x20\x7f]+", "", url)
+    m = re.match(r"^([a-zA-Z][a-zA-Z0-9+.-]*):", squeezed)
+    if m is None:
+        return True  # relative, a fragment, or //host/... (the page's own scheme)
+    return m.group(1).lower() in SAFE_SCHEMES
+
+
+def is_safe_attribute(tag, name, value):
+    if name not in ALLOWED_TAGS.get(tag, ()):
+        return False
+    if name in URL_ATTRIBUTES:
+        return is_safe_url(value)
+    if name == "style":
+        return SAFE_STYLE.fullmatch(value.strip()) is not None
+    if name == "class":
+        return SAFE_CLASS.fullmatch(value) is not None
+    return True
+
+
+class _Sanitizer(HTMLParser):
+    """Rebuilds rendered HTML from ALLOWED_TAGS only, every text and value escaped.
+
+    A tag not on the list is dropped (its text is kept, as text); a script or style
+    element's content is text too, since it is not parsed as markup here."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.out = []
+        self._open = []
+
+    def _start(self, tag, attrs, close):
+        if tag not in ALLOWED_TAGS:
+            return
+        kept = "".join(f' {name}="{html.escape(value, quote=True)}"'
+                       for name, value in attrs
+                       if value is not None and is_safe_attribute(tag, name, value))
+        self.out.append(f"<{tag}{kept}{' /' if close else ''}>")
+        if tag not in VOID_TAGS and not close:
+            self._open.append(tag)
+
+    def handle_starttag(self, tag, attrs):
+        self._start(tag, attrs, close=False)
+
+    def handle_startendtag(self, tag, attrs):
+        self._start(tag, attrs, close=tag in VOID_TAGS)
+
+    def handle_endtag(self, tag):
+        if tag in ALLOWED_TAGS and tag not in VOID_TAGS and tag in self._open:
+            while self._open:
+                top = self._open.pop()
+                self.out.append(f"</{top}>")
+                if top == tag:
+                    break
+
+    def handle_data(self, data):
+        # As Python-Markdown escapes code: & < > and the double quote.
+        self.out.append(html.escape(data, quote=False).replace('"', "&quot;"))
+
+    def close(self):
+        super().close()
+        while self._open:
+            self.out.append(f"</{self._open.pop()}>")
+
+
+def sanitize(body):
+    """Rendered HTML with nothing but ALLOWED_TAGS, their safe attributes and text."""
+    sanitizer = _Sanitizer()
+    sanitizer.feed(body)
+    sanitizer.close()
+    return "".join(sanitizer.out)
+
+
+def make_converter():
+    """Python-Markdown with EXTENSIONS and no raw HTML: tags in the text stay text."""
+    md = markdown.Markdown(extensions=list(EXTENSIONS), output_format="html")
+    md.preprocessors.deregister("html_block")
+    md.inlinePatterns.deregister("html")
+    return md
+
+
 class _Collector(HTMLParser):
     """The text of the first heading and the src of every image in rendered HTML."""
 
@@ -113,7 +218,7 @@ def is_local(src):
 
 def render(text, fallback_title):
     """(html page, image srcs) for Markdown text."""
-    body = markdown.markdown(text, extensions=list(EXTENSIONS), output_format="html")
+    body = sanitize(make_converter().convert(text))
     collector = _Collector()
     collector.feed(body)
     collector.close()

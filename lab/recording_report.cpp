@@ -5,6 +5,7 @@
 #include <ctime>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "common/control/controller.hpp"
 #include "common/metrics/claims.hpp"
@@ -15,6 +16,63 @@
 namespace ffteleop {
 
 namespace {
+
+// Every string a recording holds (header fields, paths, scenario names) is
+// untrusted: it goes into the Markdown only through md_text(), md_code() or
+// fenced(), so that it reads as the text it is and never as markup, in
+// report.md and in report.html alike (lab/markdown_to_html.py also renders
+// no raw HTML).
+
+// Text for a Markdown paragraph or table cell: the characters HTML and
+// Markdown give a meaning (< > & | ` * [ ] \) as character references, line
+// breaks and other control characters as spaces. (An underscore inside a
+// word is no emphasis to Python-Markdown: paths keep theirs.)
+std::string md_text(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    switch (ch) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '|':
+      case '`':
+      case '*':
+      case '[':
+      case ']':
+      case '\\':
+        out += "&#" + std::to_string(static_cast<int>(ch)) + ";";
+        break;
+      default:
+        out += static_cast<unsigned char>(ch) < 0x20 || ch == '\x7f' ? ' ' : ch;
+    }
+  }
+  return out;
+}
+
+// An inline code span holding `text` exactly (its HTML escaped by the
+// renderer): delimited by more backticks than any run inside, padded when it
+// starts or ends with one; line breaks and control characters as spaces.
+std::string md_code(std::string_view text) {
+  std::string body;
+  std::size_t longest = 0;
+  std::size_t run = 0;
+  for (const char ch : text) {
+    run = ch == '`' ? run + 1 : 0;
+    longest = std::max(longest, run);
+    body += static_cast<unsigned char>(ch) < 0x20 || ch == '\x7f' ? ' ' : ch;
+  }
+  if (body.empty()) return "—";
+  const std::string fence(longest + 1, '`');
+  const bool pad = body.front() == '`' || body.back() == '`';
+  return fence + (pad ? " " : "") + body + (pad ? " " : "") + fence;
+}
 
 // A fenced code block whose fence is longer than any run of backticks in `text`.
 std::string fenced(const std::string& text, const std::string& info) {
@@ -125,12 +183,12 @@ void claims_section(std::ostringstream& md, const RecordingReportInput& input) {
   } else {
     md << "The recordings ran the `paper` preset with these changes, so the verdicts are not "
           "the literal configuration's:\n\n";
-    for (const std::string& change : c.changes) md << "- `" << change << "`\n";
+    for (const std::string& change : c.changes) md << "- " << md_code(change) << "\n";
     md << "\n";
   }
   if (!duplicates.empty()) {
     md << "Controllers with several recordings: the table uses the first of each (not";
-    for (const std::string& d : duplicates) md << " `" << d << "`";
+    for (const std::string& d : duplicates) md << " " << md_code(d);
     md << ").\n\n";
   }
 }
@@ -141,11 +199,12 @@ void header_rows(std::ostringstream& md, const Recording* slave, const Recording
     md << "| " << name << " | " << cell(slave, get) << " | " << cell(master, get) << " |\n";
   };
   md << "| | slave | master |\n|---|---|---|\n";
-  row("recording", [](const Recording& r) { return "`" + r.path + "`"; });
-  row("controller",
-      [](const Recording& r) { return r.header.controller.empty() ? "—" : r.header.controller; });
-  row("ffteleop", [](const Recording& r) { return r.header.ffteleop_version; });
-  row("host", [](const Recording& r) { return r.header.host; });
+  row("recording", [](const Recording& r) { return md_code(r.path); });
+  row("controller", [](const Recording& r) {
+    return r.header.controller.empty() ? std::string("—") : md_text(r.header.controller);
+  });
+  row("ffteleop", [](const Recording& r) { return md_text(r.header.ffteleop_version); });
+  row("host", [](const Recording& r) { return md_text(r.header.host); });
   row("pid", [](const Recording& r) { return std::to_string(r.header.pid); });
   row("started", [](const Recording& r) { return utc_time(r.header.start_realtime_ns); });
   row("loop period", [](const Recording& r) {
@@ -168,8 +227,8 @@ std::string scenario_block(const Recording& r, std::string* error) {
 }
 
 void reproduction_section(std::ostringstream& md, const RecordingReportInput& input) {
-  md << "## Reproducing this report\n\nThis report was written by (working directory `"
-     << input.working_directory << "`):\n\n"
+  md << "## Reproducing this report\n\nThis report was written by (working directory "
+     << md_code(input.working_directory) << "):\n\n"
      << fenced(input.command_line, "sh") << "\n"
      << "Each run's recordings came from the commands below, as their headers record them "
         "(`ffteleop run` starts them this way, with the scenario in a `--config` file). Save a "
@@ -181,7 +240,7 @@ void reproduction_section(std::ostringstream& md, const RecordingReportInput& in
     const RunAnalysis& a = *run.analysis;
     const Recording* slave = a.recordings.slave;
     const Recording* master = a.recordings.master;
-    md << "### Run `" << run.label << "`\n\n";
+    md << "### Run " << md_code(run.label) << "\n\n";
     header_rows(md, slave, master);
     md << "\nCommand lines:\n\n";
     std::string commands;
@@ -201,7 +260,7 @@ void reproduction_section(std::ostringstream& md, const RecordingReportInput& in
     const auto block = [&](const char* whose, const std::string& text, const std::string& error) {
       md << "Scenario " << whose << ", in protobuf text format (idl/scenario.proto):\n\n";
       if (!error.empty()) {
-        md << "It does not parse (" << error << "); the header's text as recorded:\n\n";
+        md << "It does not parse (" << md_text(error) << "); the header's text as recorded:\n\n";
       }
       md << fenced(text, "pbtxt") << "\n";
     };
@@ -233,7 +292,7 @@ std::string recording_report_markdown(const RecordingReportInput& input) {
   }
   if (!warnings.empty()) {
     md << "## Warnings\n\n";
-    for (const std::string& w : warnings) md << "- " << w << "\n";
+    for (const std::string& w : warnings) md << "- " << md_text(w) << "\n";
     md << "\nA recording cut short (a crash, a kill) is read up to its last complete record: the "
           "figures below cover what it holds.\n\n";
   }
@@ -246,7 +305,7 @@ std::string recording_report_markdown(const RecordingReportInput& input) {
     if (a.metrics) {
       rows.push_back({run.label, a.recordings.slave->path, *a.metrics});
     } else {
-      without.push_back("`" + run.label + "`");
+      without.push_back(md_code(run.label));
     }
   }
   if (rows.empty()) {
@@ -279,7 +338,7 @@ std::string recording_report_markdown(const RecordingReportInput& input) {
         "nearest-rank (each is a measured value).\n\n";
   for (const RecordingReportRun& run : input.runs) {
     const RunAnalysis& a = *run.analysis;
-    md << "### `" << run.label << "`\n\n"
+    md << "### " << md_code(run.label) << "\n\n"
        << "| path (ms) | samples | mean | p50 | p90 | p99 | max |\n"
        << "|---|---|---|---|---|---|---|\n"
        << delay_row("forward: master → slave (commands)", a.forward_delay)

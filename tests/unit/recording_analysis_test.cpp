@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -566,6 +568,121 @@ TEST_F(Report, HtmlIsWrittenNextToTheMarkdownOrTheScriptSaysWhyNot) {
         << e.what();
   }
   EXPECT_FALSE(fs::exists(dir_ / "absent.html"));
+}
+
+// What the HTML page would run or load: every tag outside the page's own
+// frame and what Markdown makes, every event-handler attribute, every
+// javascript: target. Empty for a harmless page.
+std::vector<std::string> active_markup(const std::string& html) {
+  static const std::set<std::string> allowed = {
+      "!doctype",   "html",  "head",  "meta", "title", "style", "body", "a",
+      "blockquote", "br",    "code",  "em",   "h1",    "h2",    "h3",   "h4",
+      "h5",         "h6",    "hr",    "img",  "li",    "ol",    "p",    "pre",
+      "strong",     "table", "tbody", "td",   "th",    "thead", "tr",   "ul"};
+  static const std::regex tag(R"(<\s*/?\s*(!?[A-Za-z][A-Za-z0-9]*)([^>]*)>)");
+  static const std::regex handler(R"((^|\s)on[a-z]+\s*=)", std::regex::icase);
+  static const std::regex script_url(R"(javascript\s*:)", std::regex::icase);
+  std::vector<std::string> found;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), tag); it != std::sregex_iterator();
+       ++it) {
+    std::string name = (*it)[1];
+    std::transform(name.begin(), name.end(), name.begin(), ::tolower);
+    const std::string attributes = (*it)[2];
+    if (allowed.count(name) == 0 || std::regex_search(attributes, handler) ||
+        std::regex_search(attributes, script_url)) {
+      found.push_back(it->str());
+    }
+  }
+  return found;
+}
+
+bool have_python_markdown() {
+  return run_process({python_interpreter(), "-c", "import markdown"}, true).exit_status == 0;
+}
+
+// A recording's header holds whatever its writer put there: none of it may
+// become markup in report.html, only text.
+TEST_F(Report, RecordedStringsComeOutAsTextInTheHtml) {
+  if (!have_python_markdown()) GTEST_SKIP() << python_interpreter() << " lacks Python-Markdown";
+  const std::string evil = "<script>alert(1)</script><img src=x onerror=alert(2)>";
+  SyntheticRun run;
+  Scenario scenario = run.scenario;
+  scenario.name = "<script>alert(3)</script>";
+  for (Recording* r : {&run.master, &run.slave}) {
+    RecordingHeader& h = r->header;
+    h.host = evil;
+    h.ffteleop_version = "0.4.0" + evil;
+    h.argv = {"ffteleop-" + h.role, "--set", "name=" + evil, "`|" + evil + "\n[x](javascript:y)"};
+    h.command_line = h.argv[0] + " " + h.argv[1] + " " + h.argv[2] + " " + h.argv[3];
+    h.scenario_text = to_text(scenario);
+  }
+  run.master.header.controller = "master|" + evil;  // normally empty
+  RecordingWriterOptions sync;
+  sync.synchronous = true;
+  const std::string slave_path = (dir_ / "slave<img src=x onerror=alert(4)>.ffrec").string();
+  const std::string master_path = (dir_ / "master`<b onclick=alert(5)>.ffrec").string();
+  {
+    RecordingWriter slave(slave_path, run.slave.header, sync);
+    for (const auto& e : run.slave.commands_received) slave.command_received(e);
+    for (const auto& e : run.slave.slave_steps) slave.slave_step(e);
+    slave.close();
+    RecordingWriter master(master_path, run.master.header, sync);
+    for (const auto& e : run.master.commands_sent) master.command_sent(e.command, e.send_stamp_ns);
+    for (const auto& e : run.master.states_received) master.state_received(e);
+    master.close();
+  }
+  const fs::path out = dir_ / "report";
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int status = report({slave_path, master_path, "--no-plot", "--out", out.string()});
+  testing::internal::GetCapturedStdout();
+  const std::string stderr_text = testing::internal::GetCapturedStderr();
+  ASSERT_EQ(status, 0) << stderr_text;
+
+  const std::string html = read_text(out / "report.html");
+  ASSERT_FALSE(html.empty());
+  for (const std::string& m : active_markup(html)) ADD_FAILURE() << "active markup: " << m;
+  // The strings are there, as text.
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt;&lt;img src=x onerror=alert(2)&gt;"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("&lt;script&gt;alert(3)&lt;/script&gt;"), std::string::npos);
+  EXPECT_NE(html.find("onerror=alert(4)&gt;.ffrec"), std::string::npos);
+  // The Markdown keeps the header's table and the strings readable too.
+  const std::string md = read_text(out / "report.md");
+  EXPECT_NE(md.find("| host | &lt;script&gt;alert(1)&lt;/script&gt;&lt;img src=x "
+                    "onerror=alert(2)&gt; | &lt;script&gt;"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| controller | tuning | master&#124;&lt;script&gt;"), std::string::npos) << md;
+}
+
+// Whatever the Markdown holds, markdown_to_html.py passes no HTML through and
+// keeps no javascript: target.
+TEST_F(Report, TheHtmlCarriesNoMarkupFromTheMarkdown) {
+  if (!have_python_markdown()) GTEST_SKIP() << python_interpreter() << " lacks Python-Markdown";
+  const fs::path md = dir_ / "raw.md";
+  std::ofstream(md) << "# Raw <script>alert(1)</script>\n\n"
+                       "<div onclick=\"alert(2)\">a block</div>\n\n"
+                       "<script>\nalert(3)\n</script>\n\n"
+                       "<iframe src=\"https://example.org\"></iframe>\n\n"
+                       "| a | b |\n|---|---|\n| <b onmouseover=alert(4)>x</b> | `<i>` |\n\n"
+                       "[a](javascript:alert(5)) [b](JaVa\tScRiPt:alert(6)) "
+                       "[c](https://example.org/c) [d](delays-c.csv)\n\n"
+                       "![e](javascript:alert(7)) &#60;script&#62;\n";
+  const std::string path = write_html_report(md.string());
+  const std::string html = read_text(path);
+  for (const std::string& m : active_markup(html)) ADD_FAILURE() << "active markup: " << m;
+  EXPECT_NE(html.find("<title>Raw &lt;script&gt;alert(1)&lt;/script&gt;</title>"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("&lt;div onclick=&quot;alert(2)&quot;&gt;a block&lt;/div&gt;"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("<td><code>&lt;i&gt;</code></td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<a href=\"https://example.org/c\">c</a>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<a href=\"delays-c.csv\">d</a>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<a>a</a>"), std::string::npos) << "the javascript: link kept its text";
 }
 
 TEST_F(Report, BadInputIsAnError) {
