@@ -152,6 +152,63 @@ TEST_F(LiveTest, KillMinus9OfTheSlaveIsReportedByTheMasterWithinItsDeadline) {
 // offline simulator with zero delay; round-trip times come from the echoes.
 // Its first 30 s: rise, puncture, impact and the contact force happen by then
 // (the full 60 s runs in the main job; here it would cost CI 1.5 min more).
+// A controller that diverges (learning rate 1e300: non-finite within a
+// second) faults the slave: from then on the applied command is zero, every
+// state it publishes is finite with status FAULT, and the master accepts
+// those states, so the operator sees FAULT rather than a lost slave.
+TEST_F(LiveTest, ADivergingControllerFaultsWithZeroForceAndTheMasterSeesFault) {
+  std::vector<std::string> args = slave_args("tuning", "slave.rec");
+  args.insert(args.end(), {"--set", "backstepping.beta_eps=1e300"});
+  ChildProcess slave(args, path("slave.log"));
+  ChildProcess master(master_args("master.rec", 60), path("master.log"));
+  ASSERT_TRUE(wait_until([&] { return latest_status("slave.rec") == SlaveStatus::kFault; },
+                         milliseconds(30000)))
+      << slave.log();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto r = try_read("master.rec");
+        if (!r) return false;
+        std::size_t faults = 0;
+        for (const ReceivedStateEntry& e : r->states_received) {
+          faults += e.accepted && e.state.status == SlaveStatus::kFault;
+        }
+        return faults > 500;
+      },
+      milliseconds(10000)))
+      << master.log();
+  master.signal(SIGTERM);
+  slave.signal(SIGTERM);
+  EXPECT_EQ(master.wait(milliseconds(5000)), 0) << master.log();
+  EXPECT_EQ(slave.wait(milliseconds(5000)), 0) << slave.log();
+
+  const Recording sr = read_recording(path("slave.rec"));
+  bool faulted = false;
+  std::size_t fault_steps = 0;
+  for (const SlaveStepEntry& s : sr.slave_steps) {
+    faulted = faulted || s.status == SlaveStatus::kFault;
+    if (!faulted) continue;
+    ++fault_steps;
+    ASSERT_EQ(s.status, SlaveStatus::kFault) << "FAULT is for the rest of the run";
+    ASSERT_EQ(s.applied.force_n, 0.0);
+    ASSERT_EQ(s.out.control_force_n, 0.0);
+    ASSERT_TRUE(std::isfinite(s.out.position_m) && std::isfinite(s.out.velocity_mps));
+  }
+  EXPECT_GT(fault_steps, 500u);
+  for (const SentStateEntry& sent : sr.states_sent) {
+    const SlaveState& s = sent.state;
+    ASSERT_TRUE(std::isfinite(s.position_m) && std::isfinite(s.velocity_mps) &&
+                std::isfinite(s.acceleration_mps2) && std::isfinite(s.measured_force_n) &&
+                std::isfinite(s.control_force_n) && std::isfinite(s.desired_force_n))
+        << "state seq " << s.seq << " is not finite";
+  }
+  const Recording mr = read_recording(path("master.rec"));
+  std::size_t refused = 0;
+  for (const ReceivedStateEntry& e : mr.states_received) refused += !e.accepted;
+  EXPECT_EQ(refused, 0u) << "the master refused slave states";
+  EXPECT_NE(master.log().find("FAULT"), std::string::npos) << master.log();
+  EXPECT_TRUE(processes_left_behind().empty());
+}
+
 TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
   constexpr double kDuration_s = 30.0;
   const std::vector<std::string> no_delay = {
