@@ -176,6 +176,12 @@ TEST_F(LiveNetemTest, JitterAndLossKeepTheSlaveActiveAndTheDelaysFollowTheSpec) 
   }
   EXPECT_TRUE(active);
   EXPECT_EQ(held_after_active, 0u) << "steps not ACTIVE after the first ACTIVE";
+  // Reordered samples never move the applied command back in time.
+  std::size_t went_back = 0;
+  for (std::size_t k = 1; k < slave.slave_steps.size(); ++k) {
+    went_back += slave.slave_steps[k].applied.seq < slave.slave_steps[k - 1].applied.seq;
+  }
+  EXPECT_EQ(went_back, 0u) << "steps whose applied command is older than the step before's";
 
   // Every command the slave took, accepted or stale (reordered by jitter).
   const std::vector<double> forward = forward_delays_ms(slave);
