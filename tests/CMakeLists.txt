@@ -125,6 +125,9 @@ set_tests_properties(sweep_live PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TR
 # The children of `ffteleop run` after a kill -9 of it and after a Ctrl-C.
 add_test(NAME run_children COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_children_test.sh $<TARGET_FILE:ffteleop> 224)
 set_tests_properties(run_children PROPERTIES LABELS live TIMEOUT 180 RUN_SERIAL TRUE)
+# ffteleop-slave with a recording it cannot finish (a file size limit) or may not overwrite.
+add_test(NAME recording_failure COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recording_failure_test.sh ${CMAKE_BINARY_DIR}/bin 226)
+set_tests_properties(recording_failure PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE)
 
 # Issue #6: DDS Security on loopback, two hosts in network namespaces (root), install layout.
 add_test(NAME security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_test.sh
@@ -139,3 +142,4 @@ endif()
 ffteleop_unit_test(network_options_test SOURCES unit/network_options_test.cpp LIBS ffteleop_cli)
 ffteleop_unit_test(bad_files_test SOURCES unit/bad_files_test.cpp LIBS ffteleop_lab ffteleop_record)
 ffteleop_unit_test(network_warning_test SOURCES unit/network_warning_test.cpp LIBS ffteleop_cli)
+ffteleop_unit_test(event_monitor_test SOURCES unit/event_monitor_test.cpp LIBS ffteleop_live)

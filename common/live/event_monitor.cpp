@@ -1,5 +1,6 @@
 #include "common/live/event_monitor.hpp"
 
+#include <cstdio>
 #include <iostream>
 
 namespace ffteleop {
@@ -91,6 +92,15 @@ void EventMonitor::rejected(std::int64_t now_ns, RejectReason reason) {
                    reject_reason_name(reason));
 }
 
+void EventMonitor::rejected_on_wire(std::int64_t now_ns, RejectReason reason, const char* field,
+                                    std::int64_t wire_value) {
+  char detail[96];
+  const std::string_view name = reject_reason_name(reason);
+  std::snprintf(detail, sizeof detail, "%.*s: %s %lld", static_cast<int>(name.size()), name.data(),
+                field, static_cast<long long>(wire_value));
+  recording_.event(now_ns, EventKind::kSampleRejected, static_cast<double>(reason), detail);
+}
+
 void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected) const {
   std::string line = std::string(what) + ": accepted " + std::to_string(rejected[0]);
   for (int r = 1; r < kRejectReasonCount; ++r) {
@@ -101,6 +111,10 @@ void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected
           std::to_string(safe_hold_entries_) + ", peer losses " + std::to_string(peer_losses_) +
           ", recording drops " + std::to_string(recording_.dropped());
   notice(line);
+  if (recording_.failed()) {
+    notice("recording " + recording_.path() +
+           " is incomplete: writing it failed: " + std::string(recording_.error()));
+  }
 }
 
 void SlaveWatch::update(std::int64_t now_ns, bool fresh, const dds::EndpointStatus& status,

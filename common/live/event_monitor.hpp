@@ -25,9 +25,14 @@ class EventMonitor {
   void peer_lost(std::int64_t now_ns, const std::string& why);
   void peer_back(std::int64_t now_ns);
   void rejected(std::int64_t now_ns, RejectReason reason);
+  // A sample take() flagged (dds::Received::wire_valid false): the event's
+  // detail names the field and the value received, e.g. "bad_enum: phase 7".
+  // No allocation.
+  void rejected_on_wire(std::int64_t now_ns, RejectReason reason, const char* field,
+                        std::int64_t wire_value);
   void notice(const std::string& line) const;
 
-  // Totals on stderr at exit.
+  // Totals on stderr at exit, and the recording's failure if writing it failed.
   void print_summary(const char* what, const std::uint64_t* rejected_by_reason) const;
 
   std::uint64_t safe_hold_entries() const { return safe_hold_entries_; }
