@@ -103,7 +103,8 @@ struct SlaveStepEntry {
   SlaveStatus status = SlaveStatus::kActive;
   double hold_factor = 1.0;  // scale applied to the command in safe hold, [0, 1]
   ControllerDiagnostics diagnostics;
-  std::int64_t monotonic_ns = 0;  // CLOCK_MONOTONIC at the step (the supervisor's clock), 0: unknown
+  // CLOCK_MONOTONIC at the step (the supervisor's clock), 0: unknown.
+  std::int64_t monotonic_ns = 0;
 };
 
 struct EventEntry {
