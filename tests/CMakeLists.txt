@@ -135,6 +135,8 @@ add_test(NAME security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_
 set_tests_properties(security PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME two_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_host_test.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(two_host PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+add_test(NAME netem_reload COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/netem_reload_test.sh ${CMAKE_BINARY_DIR}/bin 88)
+set_tests_properties(netem_reload PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE)
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/install_test.sh ${CMAKE_BINARY_DIR} 82)
 set_tests_properties(install PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE)
 add_subdirectory(interop)

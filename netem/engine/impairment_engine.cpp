@@ -21,6 +21,12 @@ void check_trace(const ImpairmentSpec& spec) {
   }
 }
 
+// t + d for d >= 0, saturating at kLatestReleaseNs.
+std::int64_t later(std::int64_t t, std::int64_t d) {
+  constexpr std::int64_t kLatest = ImpairmentEngine::kLatestReleaseNs;
+  return t >= kLatest - d ? kLatest : t + d;
+}
+
 }  // namespace
 
 ImpairmentEngine::ImpairmentEngine(const ImpairmentSpec& spec) {
@@ -55,7 +61,7 @@ void ImpairmentEngine::apply(const ImpairmentSpec& spec) {
   trace_row_ = 0;
 }
 
-Decision ImpairmentEngine::decide(std::int64_t now_ns, std::size_t size_bytes) {
+Decision ImpairmentEngine::decide(std::int64_t now_ns, std::size_t size_bytes, std::size_t queued) {
   while (next_step_ < schedule_.steps.size() && now_ns >= schedule_.steps[next_step_].at_ns) {
     apply(schedule_.steps[next_step_++].spec);
   }
@@ -84,6 +90,19 @@ Decision ImpairmentEngine::decide(std::int64_t now_ns, std::size_t size_bytes) {
     decision.drop = true;
     ++counters_.dropped;
     return decision;
+  }
+  // sch_netem.c: a full queue drops the sample and its duplicate; the
+  // duplicate, enqueued after it, meets the limit once more.
+  if (queued >= spec_.limit) {
+    decision.drop = true;
+    decision.over_limit = keep_second ? 2 : 1;
+    counters_.over_limit += static_cast<std::uint64_t>(decision.over_limit);
+    return decision;
+  }
+  if (keep_second && queued + 1 >= spec_.limit) {
+    keep_second = false;
+    decision.over_limit = 1;
+    ++counters_.over_limit;
   }
   const std::int64_t latest_before = latest_release_ns_;
   decision.release_ns[decision.copies++] = schedule_copy(now_ns, size_bytes, trace_delay);
@@ -115,12 +134,12 @@ std::int64_t ImpairmentEngine::schedule_copy(std::int64_t now_ns, std::size_t si
     const std::int64_t delay =
         std::max<std::int64_t>(0, trace_delay_ns != nullptr ? *trace_delay_ns : draw_delay());
     if (spec_.rate.bits_per_second > 0) {
-      link_free_ns_ = std::max(now_ns, link_free_ns_) + transmission_ns(size_bytes);
+      link_free_ns_ = later(std::max(now_ns, link_free_ns_), transmission_ns(size_bytes));
       release = link_free_ns_;
     }
-    release += delay;
+    release = later(release, delay);
   }
-  if (spec_.slot) release = slotted(release, size_bytes);
+  if (spec_.slot) release = std::min(slotted(release, size_bytes), kLatestReleaseNs);
   if (spec_.reorder_policy == ReorderPolicy::kFifo) release = std::max(release, latest_release_ns_);
   latest_release_ns_ = std::max(latest_release_ns_, release);
   return release;
@@ -161,7 +180,8 @@ std::int64_t ImpairmentEngine::slotted(std::int64_t ready_ns, std::size_t size_b
 void ImpairmentEngine::open_slot(std::int64_t from_ns) {
   const SlotSpec& s = *spec_.slot;
   const double span = static_cast<double>(s.max_delay_ns - s.min_delay_ns);
-  slot_next_ns_ = from_ns + s.min_delay_ns + static_cast<std::int64_t>(rng_.uniform() * span);
+  slot_next_ns_ =
+      later(later(from_ns, s.min_delay_ns), static_cast<std::int64_t>(rng_.uniform() * span));
   constexpr std::uint64_t kUnlimited = std::numeric_limits<std::uint64_t>::max();
   slot_packets_left_ = s.max_packets > 0 ? s.max_packets : kUnlimited;
   slot_bytes_left_ = s.max_bytes > 0 ? s.max_bytes : kUnlimited;

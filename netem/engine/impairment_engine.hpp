@@ -31,6 +31,14 @@
 //     jitter can reorder, as in Linux; fifo releases no copy before one sent
 //     earlier: release = max(release, latest earlier release).
 //
+// Between 2 and 3, limit: a copy is dropped when `queued` (the copies the
+// caller's queue holds, those of this sample decided before it included)
+// has reached the limit, as sch_netem.c does before it computes a delay; so a
+// dropped copy changes no rate queue, reorder count or slot.
+//
+// Release instants saturate at kLatestReleaseNs (about 146 years): a huge
+// rate overhead or slot adds no further, and never overflows.
+//
 // A switch of spec (a schedule step or change()) works like "tc qdisc change":
 // correlations, loss model, reorder count, slot and trace position start
 // afresh, and the random stream is re-seeded if the new spec has a seed (it
@@ -52,13 +60,15 @@ namespace ffteleop::netem {
 struct Decision {
   bool drop = false;                         // no copy is delivered (copies == 0)
   int copies = 0;                            // 0, 1, or 2 with a duplicate
+  int over_limit = 0;                        // copies dropped because the queue was full
   std::array<std::int64_t, 2> release_ns{};  // when each copy leaves, for [0, copies)
   bool reordered = false;                    // a copy leaves before an earlier-sent sample
 };
 
 struct EngineCounters {
   std::uint64_t samples = 0;     // decide() calls
-  std::uint64_t dropped = 0;     // samples with no copy
+  std::uint64_t dropped = 0;     // samples the loss model (or trace) removed
+  std::uint64_t over_limit = 0;  // copies dropped by the limit (not in `dropped`)
   std::uint64_t duplicated = 0;  // samples with two copies
   std::uint64_t reordered = 0;   // samples released before an earlier one
   std::uint64_t copies = 0;      // copies scheduled
@@ -76,8 +86,13 @@ class ImpairmentEngine {
   // A schedule: no impairment before its first step. Same check on every step.
   explicit ImpairmentEngine(Schedule schedule);
 
-  // `now_ns` should not decrease from call to call.
-  Decision decide(std::int64_t now_ns, std::size_t size_bytes);
+  // Latest release instant: far beyond any run, and a relay's start time
+  // plus it still fits in 64 bits.
+  static constexpr std::int64_t kLatestReleaseNs = std::int64_t{1} << 62;
+
+  // `now_ns` should not decrease from call to call; `queued` is how many
+  // copies wait in the caller's queue now (0 for a caller that holds none).
+  Decision decide(std::int64_t now_ns, std::size_t size_bytes, std::size_t queued = 0);
 
   // Switches to `spec` at once, as "tc qdisc change" (see above); a schedule's
   // later steps still take over at their times.

@@ -63,6 +63,7 @@ bool is_identity(const ImpairmentSpec& spec) {
   ImpairmentSpec identity;
   identity.seed = spec.seed;  // a seed alone changes nothing
   identity.reorder_policy = spec.reorder_policy;
+  identity.limit = spec.limit;
   return spec == identity;
 }
 
@@ -113,6 +114,7 @@ std::string to_string(const ImpairmentSpec& spec) {
   }
   if (spec.trace) append(out, "trace " + spec.trace->path);
   if (spec.reorder_policy == ReorderPolicy::kFifo) append(out, "reorder-policy fifo");
+  if (spec.limit != kDefaultLimit) append(out, "limit " + std::to_string(spec.limit));
   if (spec.seed) append(out, "seed " + std::to_string(*spec.seed));
   return out;
 }

@@ -104,6 +104,12 @@ struct TraceSpec {
 // reorder-policy {netem|fifo}
 enum class ReorderPolicy { kNetem, kFifo };
 
+// limit PACKETS: tc's meaning and default. At most this many copies wait for
+// their release; a copy arriving when that many wait is dropped and counted
+// apart from losses. It bounds the memory a long delay or a slow rate holds.
+inline constexpr std::uint32_t kDefaultLimit = 1000;
+inline constexpr std::uint32_t kMaxLimit = 1'000'000;  // tc allows 2^32 - 1; ~100 MB here
+
 struct ImpairmentSpec {
   DelaySpec delay;
   LossSpec loss;
@@ -113,11 +119,13 @@ struct ImpairmentSpec {
   std::optional<SlotSpec> slot;
   std::optional<TraceSpec> trace;
   ReorderPolicy reorder_policy = ReorderPolicy::kNetem;
+  std::uint32_t limit = kDefaultLimit;
   std::optional<std::uint64_t> seed;
   bool operator==(const ImpairmentSpec&) const = default;
 };
 
-// True if the spec changes nothing (the empty spec, or only zeros).
+// True if the spec changes nothing (the empty spec, or only zeros; a seed, a
+// reorder policy or a limit alone hold nothing back).
 bool is_identity(const ImpairmentSpec& spec);
 
 // The spec in canonical form (fixed keyword order, every value with its unit,

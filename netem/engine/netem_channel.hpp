@@ -49,7 +49,7 @@ class NetemChannel final : public Channel<Sample> {
 
   void send(std::int64_t now_ns, const Sample& sample) override {
     ++counters_.sent;
-    const Decision decision = engine_.decide(now_ns, sample_size_bytes_);
+    const Decision decision = engine_.decide(now_ns, sample_size_bytes_, queue_.size());
     for (int i = 0; i < decision.copies; ++i) {
       queue_.push(decision.release_ns[static_cast<std::size_t>(i)], next_index_, sample);
     }
@@ -77,7 +77,7 @@ class NetemChannel final : public Channel<Sample> {
   }
 
   const NetemChannelCounters& counters() const { return counters_; }
-  // Dropped, duplicated and reordered samples are counted by the engine.
+  // Dropped, over-limit, duplicated and reordered samples are counted by the engine.
   const ImpairmentEngine& engine() const { return engine_; }
   std::size_t in_flight() const { return queue_.size(); }
 

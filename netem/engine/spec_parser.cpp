@@ -12,7 +12,8 @@ namespace ffteleop::netem {
 namespace {
 
 constexpr std::string_view kKeywords =
-    "delay, distribution, loss, duplicate, reorder, gap, rate, slot, seed, trace, reorder-policy";
+    "delay, distribution, loss, duplicate, reorder, gap, rate, slot, seed, trace, reorder-policy, "
+    "limit";
 
 // tc reads delay and jitter with get_time() (a bare number is microseconds) but
 // slot times with get_time64() (a bare number is nanoseconds). We keep both.
@@ -189,6 +190,14 @@ class SpecParser {
     } else if (key == "trace") {
       once(index, "trace");
       spec_.trace = TraceSpec{std::string(text(required(key, "expected a file name"))), nullptr};
+    } else if (key == "limit") {
+      once(index, "limit");
+      const std::string expected =
+          "expected a limit, a whole number of packets from 1 to " + std::to_string(kMaxLimit);
+      const std::size_t i = required(key, expected);
+      const auto limit = parse_integer<std::uint32_t>(text(i));
+      if (!limit || *limit == 0 || *limit > kMaxLimit) fail(i, expected);
+      spec_.limit = *limit;
     } else if (key == "reorder-policy") {
       once(index, "reorder-policy");
       const std::size_t i = required(key, kPolicy);
@@ -217,8 +226,6 @@ class SpecParser {
       problem +=
           ": tc's 'corrupt' is not supported (samples are delayed, dropped or duplicated, "
           "never altered)";
-    } else if (key == "limit") {
-      problem += ": tc's 'limit' is not supported (the queue is unbounded)";
     } else if (key == "ecn") {
       problem += ": tc's 'ecn' is not supported (samples carry no ECN bits)";
     }

@@ -1,14 +1,17 @@
 #include "netem/engine/trace_replay.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <system_error>
 
 namespace ffteleop::netem {
@@ -141,6 +144,15 @@ class TraceParser {
   std::optional<Header> header_;
 };
 
+std::string file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "another kind of file";
+}
+
 void load_into(ImpairmentSpec& spec, std::map<std::string, std::shared_ptr<const Trace>>& cache) {
   if (!spec.trace || spec.trace->data) return;
   auto& cached = cache[spec.trace->path];
@@ -155,12 +167,38 @@ Trace parse_trace(std::string_view csv, const std::string& name) {
 }
 
 Trace load_trace(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw TraceError("netem trace " + path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw TraceError("netem trace " + path + ": cannot read: " + std::strerror(errno));
-  return parse_trace(text.str(), path);
+  const auto fail = [&path](const std::string& problem) {
+    throw TraceError("netem trace " + path + ": " + problem);
+  };
+  // O_NONBLOCK: opening a FIFO must not wait for a writer.
+  struct File {
+    int fd;
+    ~File() {
+      if (fd >= 0) ::close(fd);
+    }
+  } file{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)};
+  const int fd = file.fd;
+  if (fd < 0) fail(std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(std::string("cannot read: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) fail("not a regular file (" + file_kind(st.st_mode) + ")");
+  const std::string too_big = "larger than " + std::to_string(kMaxTraceBytes >> 20) + " MiB (" +
+                              std::to_string(kMaxTraceBytes) + " bytes), the limit for a trace";
+  if (static_cast<std::uint64_t>(st.st_size) > kMaxTraceBytes) fail(too_big);
+  // One byte more than allowed tells a file that grew since fstat.
+  std::string text(static_cast<std::size_t>(st.st_size) + 1, '\0');
+  std::size_t used = 0;
+  while (used < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + used, text.size() - used);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(std::string("cannot read: ") + std::strerror(errno));
+    if (n == 0) break;
+    used += static_cast<std::size_t>(n);
+    if (used > kMaxTraceBytes) fail(too_big);
+    if (used == text.size()) text.resize(std::min(text.size() * 2, kMaxTraceBytes + 1));
+  }
+  text.resize(used);
+  return parse_trace(text, path);
 }
 
 void load_traces(ImpairmentSpec& spec) {

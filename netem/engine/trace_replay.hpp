@@ -15,6 +15,7 @@
 //   netem trace t.csv:3: delay_ms = abc: expected a number
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -45,7 +46,12 @@ class TraceError : public std::runtime_error {
 // Pure: reads CSV text; `name` is what messages call it.
 Trace parse_trace(std::string_view csv, const std::string& name);
 
-// Reads the file at `path`.
+// The largest trace file load_trace() reads (about a million rows): a trace is
+// held in memory, locked there under --rt.
+inline constexpr std::size_t kMaxTraceBytes = std::size_t{16} << 20;
+
+// Reads the file at `path`: a regular file of at most kMaxTraceBytes (a FIFO
+// or a device is refused at once, never waited on or read whole).
 Trace load_trace(const std::string& path);
 
 // Loads every trace the spec or schedule names and has not loaded yet (each

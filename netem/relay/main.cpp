@@ -6,11 +6,15 @@
 //  * it takes the samples, asks the engine (RelayLink) for each one's fate and
 //    arms an absolute-time steady_timer (CLOCK_MONOTONIC) for the earliest
 //    release; at release it writes the samples unchanged (seq and stamps kept);
-//  * SIGHUP re-reads --config and switches specs without a restart;
-//    SIGINT/SIGTERM stop it, printing the statistics (also every few seconds).
+//  * SIGUSR1 re-reads --config and switches specs without a restart; the file
+//    and its traces are read and parsed on a thread of their own, so that a
+//    slow file never stalls forwarding;
+//  * SIGINT, SIGTERM and SIGHUP (a closed terminal) stop it, printing the
+//    statistics (also every few seconds).
 // The master side is offered only once the slave side has matched, so that a
 // master, which starts once matched, loses no command to the slave's discovery.
 #include <sys/prctl.h>
+#include <sys/stat.h>
 
 #include <array>
 #include <atomic>
@@ -22,8 +26,12 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "common/cli/network_cli.hpp"
 #include "common/cli/program_options.hpp"
@@ -40,6 +48,131 @@ namespace {
 
 namespace asio = boost::asio;
 namespace po = boost::program_options;
+
+// The config and the traces it names, refusing a config that is no regular
+// file: a FIFO would block the read, a device would be read for ever.
+// (load_trace() refuses such traces itself.)
+RelayImpairments load_config(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw ConfigError(path + ": not a regular file" +
+                      (S_ISFIFO(st.st_mode)  ? " (a FIFO)"
+                       : S_ISCHR(st.st_mode) ? " (a character device)"
+                       : S_ISDIR(st.st_mode) ? " (a directory)"
+                                             : ""));
+  }
+  return load_relay_config(path);
+}
+
+// SIGHUP stops like SIGINT and SIGTERM, with the handler that
+// rt::install_stop_signals() gives them; SIGUSR1 (reload) is ignored while the
+// forwarding loop is not there to take it, rather than ending the process.
+void install_signals_outside_loop() {
+  rt::install_stop_signals();
+  struct sigaction stop {};
+  sigaction(SIGINT, nullptr, &stop);
+  sigaction(SIGHUP, &stop, nullptr);
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGUSR1, &ignore, nullptr);
+}
+
+// Re-reads the config on SIGUSR1 off the forwarding thread: a worker thread
+// reads and parses the file and its traces, then posts the result (or why it
+// failed) to the forwarding thread, which switches the specs. One reload at a
+// time. A worker still reading at exit is left behind (detached): it posts
+// nothing once the loop is gone.
+class Reloader {
+ public:
+  using Apply = std::function<void(const RelayImpairments&)>;
+
+  Reloader(asio::io_context& io, std::string path, Apply apply)
+      : shared_(std::make_shared<Shared>()), path_(std::move(path)), apply_(std::move(apply)) {
+    shared_->io = &io;
+  }
+  Reloader(const Reloader&) = delete;
+  Reloader& operator=(const Reloader&) = delete;
+
+  ~Reloader() {
+    bool done = true;
+    {
+      const std::lock_guard<std::mutex> lock(shared_->mutex);
+      shared_->io = nullptr;
+      done = shared_->done;
+    }
+    if (!worker_.joinable()) return;
+    if (done) {
+      worker_.join();
+    } else {
+      std::cerr << "ffteleop-netem: SIGUSR1: a reload of " << path_
+                << " is still reading; not waiting for it" << std::endl;
+      worker_.detach();
+    }
+  }
+
+  // On the forwarding thread.
+  void request() {
+    if (path_.empty()) {
+      std::cerr << "ffteleop-netem: SIGUSR1: no --config to re-read" << std::endl;
+      return;
+    }
+    if (busy_) {
+      std::cerr << "ffteleop-netem: SIGUSR1: the previous reload is still reading " << path_
+                << "; this one is ignored" << std::endl;
+      return;
+    }
+    if (worker_.joinable()) worker_.join();  // finished: it posted its result
+    busy_ = true;
+    shared_->done = false;
+    worker_ = std::thread([this, shared = shared_, path = path_] {
+      auto update = std::make_shared<std::optional<RelayImpairments>>();
+      std::string error;
+      try {
+        *update = load_config(path);
+      } catch (const std::exception& e) {
+        error = e.what();
+      } catch (...) {
+        error = "unknown error";
+      }
+      const std::lock_guard<std::mutex> lock(shared->mutex);
+      shared->done = true;
+      if (shared->io == nullptr) return;  // the loop is gone, and `this` with it
+      asio::post(*shared->io, [this, update, error] { finish(*update, error); });
+    });
+  }
+
+ private:
+  struct Shared {
+    std::mutex mutex;
+    asio::io_context* io = nullptr;  // null once the Reloader is gone
+    bool done = true;
+  };
+
+  // On the forwarding thread: keep forwarding with the old specs on any error.
+  void finish(const std::optional<RelayImpairments>& update, const std::string& error) {
+    busy_ = false;
+    if (!update) {
+      std::cerr << "ffteleop-netem: SIGUSR1: kept the running specs: " << error << std::endl;
+      return;
+    }
+    try {
+      apply_(*update);
+      std::cerr << "ffteleop-netem: SIGUSR1: new specs from " << path_
+                << (update->forward ? " forward '" + update->forward->text + "'" : "")
+                << (update->backward ? " backward '" + update->backward->text + "'" : "")
+                << std::endl;
+    } catch (const std::exception& e) {
+      std::cerr << "ffteleop-netem: SIGUSR1: kept the running specs: " << e.what() << std::endl;
+    }
+  }
+
+  std::shared_ptr<Shared> shared_;
+  std::string path_;
+  Apply apply_;
+  bool busy_ = false;  // forwarding thread only
+  std::thread worker_;
+};
 
 struct NetemOptions {
   int master_domain = 0;
@@ -65,13 +198,14 @@ struct NetemOptions {
         "  ffteleop-netem --forward 'delay 100ms' --backward 'delay 100ms 10ms loss 1%'\n"
         "A spec may also be a schedule: '0s delay 100ms; 10s delay 100ms loss 100%'.\n"
         "Under jitter, samples are reordered as Linux netem does; add 'reorder-policy fifo'\n"
-        "to keep them in order. SIGHUP re-reads --config; SIGINT/SIGTERM stop.\n\nOptions");
+        "to keep them in order. SIGUSR1 re-reads --config; SIGINT, SIGTERM and SIGHUP\n"
+        "stop.\n\nOptions");
     options.add_options()("forward", po::value(&forward_text),
                           "impairment master -> slave (commands); default: none")(
         "backward", po::value(&backward_text),
         "impairment slave -> master (states); default: none")(
         "config", po::value(&config_path),
-        "netem config (idl/netem.proto, text format): forward/backward; re-read on SIGHUP")(
+        "netem config (idl/netem.proto, text format): forward/backward; re-read on SIGUSR1")(
         "master-domain", po::value(&master_domain)->default_value(master_domain),
         "DDS domain of the master side")("slave-domain",
                                          po::value(&slave_domain)->default_value(slave_domain),
@@ -99,7 +233,7 @@ struct NetemOptions {
     if (stats_interval_s < 0) throw po::error("--stats-interval-s must be >= 0");
     if (duration_s < 0) throw po::error("--duration must be >= 0");
     if (wait_for_slave_ms < 0) throw po::error("--wait-for-slave-ms must be >= 0");
-    if (!config_path.empty()) impairments = load_relay_config(config_path);
+    if (!config_path.empty()) impairments = load_config(config_path);
     if (vm.count("forward")) impairments.forward = parse_direction(forward_text, "--forward");
     if (vm.count("backward")) impairments.backward = parse_direction(backward_text, "--backward");
     return true;
@@ -216,7 +350,7 @@ bool wait_for_slave(const dds::CommandWriter& commands, const dds::StateReader& 
 int run(int argc, char** argv) {
   NetemOptions options;
   if (!options.parse(argc, argv)) return 0;
-  rt::install_stop_signals();
+  install_signals_outside_loop();
   for (const std::string& warning : rt::apply_rt_options(options.rt)) {
     std::cerr << "ffteleop-netem: warning: " << warning << "\n";
   }
@@ -259,31 +393,22 @@ int run(int argc, char** argv) {
               << std::endl;
   };
 
+  Reloader reloader(io, options.config_path, [&](const RelayImpairments& update) {
+    if (update.forward) forward.change(update.forward->schedule);
+    if (update.backward) backward.change(update.backward->schedule);
+  });
   asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
+  signals.add(SIGUSR1);
   int stop_signal = 0;
   std::function<void()> wait_signal = [&] {
     signals.async_wait([&](const boost::system::error_code& ec, int signal) {
       if (ec) return;
-      if (signal != SIGHUP) {
+      if (signal != SIGUSR1) {
         stop_signal = signal;
         io.stop();
         return;
       }
-      if (options.config_path.empty()) {
-        std::cerr << "ffteleop-netem: SIGHUP: no --config to re-read" << std::endl;
-      } else {
-        try {
-          const RelayImpairments update = load_relay_config(options.config_path);
-          if (update.forward) forward.change(update.forward->schedule);
-          if (update.backward) backward.change(update.backward->schedule);
-          std::cerr << "ffteleop-netem: SIGHUP: new specs from " << options.config_path
-                    << (update.forward ? " forward '" + update.forward->text + "'" : "")
-                    << (update.backward ? " backward '" + update.backward->text + "'" : "")
-                    << std::endl;
-        } catch (const ConfigError& e) {  // keep forwarding with the old specs
-          std::cerr << "ffteleop-netem: SIGHUP: kept the running specs: " << e.what() << std::endl;
-        }
-      }
+      reloader.request();
       wait_signal();
     });
   };
@@ -313,6 +438,9 @@ int run(int argc, char** argv) {
   forward.on_data_available();  // samples that came before the loop
   backward.on_data_available();
   io.run();
+  // Shutting down: a signal now must not end the process before the statistics.
+  signals.clear();
+  install_signals_outside_loop();
 
   print_stats();
   if (!options.stats_json_path.empty()) {

@@ -20,7 +20,7 @@
 namespace ffteleop::netem {
 
 struct RelayLinkStats {
-  EngineCounters engine;             // samples, dropped, duplicated, reordered, copies
+  EngineCounters engine;             // samples, dropped, over limit, duplicated, reordered, copies
   std::uint64_t forwarded = 0;       // copies handed to the writer
   std::uint64_t write_failures = 0;  // of those, the writer refused
   std::size_t max_in_flight = 0;     // most copies queued at once
@@ -38,7 +38,7 @@ class RelayLink {
 
   // A sample taken from the upstream reader at `now_ns`.
   void arrive(std::int64_t now_ns, const Sample& sample) {
-    const Decision decision = engine_.decide(now_ns, sample_size_bytes_);
+    const Decision decision = engine_.decide(now_ns, sample_size_bytes_, queue_.size());
     for (int i = 0; i < decision.copies; ++i) {
       queue_.push(decision.release_ns[static_cast<std::size_t>(i)], next_index_,
                   Pending{now_ns, sample});
@@ -91,8 +91,14 @@ class RelayLink {
   };
 
   static EngineCounters add(const EngineCounters& a, const EngineCounters& b) {
-    return {a.samples + b.samples, a.dropped + b.dropped, a.duplicated + b.duplicated,
-            a.reordered + b.reordered, a.copies + b.copies};
+    EngineCounters sum;
+    sum.samples = a.samples + b.samples;
+    sum.dropped = a.dropped + b.dropped;
+    sum.over_limit = a.over_limit + b.over_limit;
+    sum.duplicated = a.duplicated + b.duplicated;
+    sum.reordered = a.reordered + b.reordered;
+    sum.copies = a.copies + b.copies;
+    return sum;
   }
 
   ImpairmentEngine engine_;

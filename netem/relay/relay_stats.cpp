@@ -36,12 +36,13 @@ std::string stats_line(const std::string& direction, const RelayLinkStats& s,
   const Summary late = summarize(s.release_error, 1e-3);
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%s: %llu in, %llu out, %llu dropped, %llu duplicated, %llu reordered, %zu in "
-                "flight, %llu write failures | added delay p50 %s ms p99 %s ms max %s ms | "
-                "release late p50 %s us p99 %s us max %s us",
+                "%s: %llu in, %llu out, %llu dropped, %llu over limit, %llu duplicated, %llu "
+                "reordered, %zu in flight, %llu write failures | added delay p50 %s ms p99 %s ms "
+                "max %s ms | release late p50 %s us p99 %s us max %s us",
                 direction.c_str(), static_cast<unsigned long long>(s.engine.samples),
                 static_cast<unsigned long long>(s.forwarded),
                 static_cast<unsigned long long>(s.engine.dropped),
+                static_cast<unsigned long long>(s.engine.over_limit),
                 static_cast<unsigned long long>(s.engine.duplicated),
                 static_cast<unsigned long long>(s.engine.reordered), in_flight,
                 static_cast<unsigned long long>(s.write_failures), added.p50.c_str(),
@@ -56,6 +57,7 @@ std::string stats_json(const RelayLinkStats& s, std::size_t in_flight) {
   auto count = [](std::uint64_t v) { return std::to_string(v); };
   return "{\"samples\": " + count(s.engine.samples) + ", \"forwarded\": " + count(s.forwarded) +
          ", \"dropped\": " + count(s.engine.dropped) +
+         ", \"over_limit\": " + count(s.engine.over_limit) +
          ", \"duplicated\": " + count(s.engine.duplicated) +
          ", \"reordered\": " + count(s.engine.reordered) +
          ", \"write_failures\": " + count(s.write_failures) +

@@ -8,12 +8,13 @@
 
 namespace ffteleop::netem {
 
-// "forward: 5000 in, 5000 out, 0 dropped, 0 duplicated, 0 reordered, 100 in
-//  flight | added p50 100.01 ms p99 100.05 ms max 100.3 ms | late p50 8 us ..."
+// "forward: 5000 in, 5000 out, 0 dropped, 0 over limit, 0 duplicated, 0
+//  reordered, 100 in flight | added p50 100.01 ms p99 100.05 ms ... | late ..."
+// (dropped: by the loss model; over limit: copies refused by a full queue)
 std::string stats_line(const std::string& direction, const RelayLinkStats& stats,
                        std::size_t in_flight);
 
-// {"samples": ..., "added_delay_ms": {"p50": ...}, "release_error_us": {...}}
+// {"samples": ..., "over_limit": ..., "added_delay_ms": {"p50": ...}, "release_error_us": {...}}
 std::string stats_json(const RelayLinkStats& stats, std::size_t in_flight);
 
 }  // namespace ffteleop::netem

@@ -385,7 +385,7 @@ TEST_F(FaultTest, SigstopOfTheMasterForHalfASecond) {
   expect_sound_run(faults);
 }
 
-// netem switches to 100 % loss both ways at run time (SIGHUP re-reads its
+// netem switches to 100 % loss both ways at run time (SIGUSR1 re-reads its
 // config), and back after 1 s.
 TEST_F(FaultTest, OneSecondOfHundredPercentLossAtRunTime) {
   std::vector<Fault> faults;
@@ -397,17 +397,17 @@ TEST_F(FaultTest, OneSecondOfHundredPercentLossAtRunTime) {
         << slave->log() << netem->log() << master->log();
     std::this_thread::sleep_for(random_delay(41));
     write_link(std::string(kDelay) + " loss 100%");
-    netem->signal(SIGHUP);
+    netem->signal(SIGUSR1);
     const std::int64_t loss_ns = rt::realtime_ns();
     std::this_thread::sleep_for(milliseconds(1000));
     write_link(kDelay);
-    netem->signal(SIGHUP);
+    netem->signal(SIGUSR1);
     faults.push_back({"1 s of 100 % loss", loss_ns, rt::realtime_ns()});
     ASSERT_TRUE(wait_for("slave.rec", SlaveStatus::kActive, faults.back().clear_ns))
         << slave->log() << netem->log();
     stop(*master);
     stop(*netem);
-    EXPECT_NE(netem->log().find("SIGHUP: new specs"), std::string::npos) << netem->log();
+    EXPECT_NE(netem->log().find("SIGUSR1: new specs"), std::string::npos) << netem->log();
     stop(*slave);
   }
   expect_sound_run(faults);

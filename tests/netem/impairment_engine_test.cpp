@@ -163,6 +163,69 @@ TEST(ImpairmentEngine, RateCountsOverheadAndCells) {
   EXPECT_EQ(bytes.decide(0, 1000).release_ns[0], kSecond);
 }
 
+// Serializing 2^30 bytes at 1 bit/s takes 8.6e18 ns: the second sample's
+// release overflowed int64. Release instants saturate at 2^62 ns instead.
+TEST(ImpairmentEngine, HugeSerializationTimesSaturateInsteadOfOverflowing) {
+  constexpr std::int64_t kLatest = std::int64_t{1} << 62;
+  for (const char* text : {"rate 1bit 2147483647", "delay 1000000s rate 1bit 2147483647",
+                           "rate 1bit 2147483647 slot 1000000s 1000000s",
+                           "rate 1bit 2147483647 reorder-policy fifo"}) {
+    ImpairmentEngine engine(parse_spec(text));
+    std::int64_t last = 0;
+    for (int i = 0; i < 5; ++i) {
+      const Decision d = engine.decide(i * kMs, 100);
+      ASSERT_EQ(d.copies, 1) << text;
+      EXPECT_GE(d.release_ns[0], last) << text << ", sample " << i;
+      EXPECT_LE(d.release_ns[0], kLatest) << text << ", sample " << i;
+      last = d.release_ns[0];
+    }
+    EXPECT_EQ(last, kLatest) << text;
+  }
+}
+
+TEST(ImpairmentEngine, LimitDropsACopyWhenTheQueueHoldsThatMany) {
+  ImpairmentEngine engine(parse_spec("delay 10s limit 3"));
+  EXPECT_EQ(engine.decide(0, 100, 2).copies, 1);
+  const Decision full = engine.decide(kMs, 100, 3);
+  EXPECT_TRUE(full.drop);
+  EXPECT_EQ(full.copies, 0);
+  EXPECT_EQ(full.over_limit, 1);
+  EXPECT_EQ(engine.decide(2 * kMs, 100, 2).copies, 1);  // room again
+  EXPECT_EQ(engine.counters().over_limit, 1u);
+  EXPECT_EQ(engine.counters().dropped, 0u);  // counted apart from losses
+  EXPECT_EQ(engine.counters().copies, 2u);
+}
+
+TEST(ImpairmentEngine, TheDefaultLimitIsTcs1000Packets) {
+  ImpairmentEngine engine(parse_spec("delay 100ms"));
+  EXPECT_EQ(engine.decide(0, 100, 999).copies, 1);
+  EXPECT_TRUE(engine.decide(0, 100, 1000).drop);
+  ImpairmentEngine none;  // no spec: the same limit
+  EXPECT_TRUE(none.decide(0, 100, 1000).drop);
+}
+
+TEST(ImpairmentEngine, ADuplicateMeetsTheLimitOnceMore) {
+  ImpairmentEngine engine(parse_spec("delay 1s duplicate 100% limit 2"));
+  EXPECT_EQ(engine.decide(0, 100, 0).copies, 2);
+  const Decision one = engine.decide(kMs, 100, 1);
+  EXPECT_FALSE(one.drop);
+  EXPECT_EQ(one.copies, 1);
+  EXPECT_EQ(one.over_limit, 1);
+  const Decision none = engine.decide(2 * kMs, 100, 2);
+  EXPECT_TRUE(none.drop);
+  EXPECT_EQ(none.over_limit, 2);
+  EXPECT_EQ(engine.counters().over_limit, 3u);
+  EXPECT_EQ(engine.counters().duplicated, 1u);
+}
+
+TEST(ImpairmentEngine, ACopyOverTheLimitLeavesTheRateQueueAlone) {
+  // 125 bytes take 1 s at 1 kbit/s; the refused copy takes no turn on the link.
+  ImpairmentEngine engine(parse_spec("rate 1kbit limit 1"));
+  EXPECT_EQ(engine.decide(0, 125, 0).release_ns[0], kSecond);
+  EXPECT_TRUE(engine.decide(0, 125, 1).drop);
+  EXPECT_EQ(engine.decide(0, 125, 0).release_ns[0], 2 * kSecond);
+}
+
 TEST(ImpairmentEngine, SlotsReleaseInBursts) {
   // A slot opens 10 ms after the first sample ready after the last slot time.
   const auto decisions = run("slot 10ms 10ms", 25);

@@ -67,6 +67,31 @@ TEST(NetemChannel, NeverReturnsADroppedSample) {
   EXPECT_EQ(link.engine().counters().dropped, dropped.size());
 }
 
+// The channel holds no more copies than the limit, whatever the delay.
+TEST(NetemChannel, HoldsAtMostItsLimitAndCountsTheRest) {
+  auto held = channel("delay 1000000s");
+  for (std::uint64_t k = 0; k < 5000; ++k) {
+    const std::int64_t now = static_cast<std::int64_t>(k) * kMs;
+    held.send(now, TestSample{k, now});
+    ASSERT_FALSE(held.receive(now));
+  }
+  EXPECT_EQ(held.in_flight(), 1000u);
+  EXPECT_EQ(held.engine().counters().over_limit, 4000u);
+  EXPECT_EQ(held.engine().counters().dropped, 0u);
+
+  // 100 ms at 1 kHz needs 100 places: with 50, samples are lost to the limit.
+  auto small = channel("delay 100ms limit 50");
+  std::uint64_t received = 0;
+  for (std::uint64_t k = 0; k < 2000; ++k) {
+    const std::int64_t now = static_cast<std::int64_t>(k) * kMs;
+    small.send(now, TestSample{k, now});
+    if (small.receive(now)) ++received;
+    ASSERT_LE(small.in_flight(), 50u);
+  }
+  EXPECT_GT(small.engine().counters().over_limit, 900u);
+  EXPECT_EQ(received + small.engine().counters().over_limit + small.in_flight(), 2000u);
+}
+
 TEST(NetemChannel, ActsOnTheNewestSampleLikeAKeepLastOneReader) {
   // Jitter reorders and duplicates repeat: receive() must never go back in seq.
   auto link = channel("delay 50ms 40ms duplicate 20%");

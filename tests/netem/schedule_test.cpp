@@ -59,7 +59,7 @@ TEST(Schedule, MalformedSchedulesGiveExactMessages) {
   EXPECT_EQ(error_of("0s delay 1ms; 1s delya 1ms"),
             "netem schedule: step 2, word 2 'delya' (column 18): expected a keyword (delay, "
             "distribution, loss, duplicate, reorder, gap, rate, slot, seed, trace, "
-            "reorder-policy)");
+            "reorder-policy, limit)");
   EXPECT_EQ(error_of("0s delay 1ms\n1s loss"),
             "netem schedule: step 2, word 3 (end of step, line 2, column 8): expected random, "
             "state, gemodel or a percentage after 'loss'");

@@ -10,11 +10,12 @@ namespace {
 
 const std::string kKeywords =
     "expected a keyword (delay, distribution, loss, duplicate, reorder, gap, rate, slot, seed, "
-    "trace, reorder-policy)";
+    "trace, reorder-policy, limit)";
 const std::string kTime =
     "expected a time like 100ms (units s, ms, us, ns; a bare number is microseconds)";
 const std::string kPercent = "expected a percentage like 5% (0% to 100%)";
 const std::string kRange = "expected a percentage from 0% to 100%";
+const std::string kLimit = "expected a limit, a whole number of packets from 1 to 1000000";
 
 std::string error_of(const std::string& spec) {
   try {
@@ -118,6 +119,16 @@ TEST(SpecParser, MalformedSpecsGiveExactMessages) {
       {"delay 2000000s",
        "netem spec: word 2 '2000000s' (column 7): expected a time up to 1000000s"},
       {"delay nan", "netem spec: word 2 'nan' (column 7): " + kTime},
+      // limit: tc's packets, from 1, bounded
+      {"limit 0", "netem spec: word 2 '0' (column 7): " + kLimit},
+      {"limit -5", "netem spec: word 2 '-5' (column 7): " + kLimit},
+      {"limit 1000001", "netem spec: word 2 '1000001' (column 7): " + kLimit},
+      {"limit 4294967296", "netem spec: word 2 '4294967296' (column 7): " + kLimit},
+      {"limit 10k", "netem spec: word 2 '10k' (column 7): " + kLimit},
+      {"limit", "netem spec: word 2 (end of spec, column 6): " + kLimit + " after 'limit'"},
+      {"limit 10 delay 1s limit 20",
+       "netem spec: word 5 'limit' (column 19): expected each keyword once: 'limit' is already "
+       "word 1"},
       // several lines: the line is named too
       {"delay 100ms\n  loss 2x", "netem spec: word 4 '2x' (line 2, column 8): " + kPercent},
   };
@@ -146,6 +157,14 @@ TEST(SpecParser, EmptySpecMeansNoImpairment) {
   }
   EXPECT_FALSE(is_identity(parse_spec("delay 1ms")));
   EXPECT_TRUE(is_identity(parse_spec("seed 3")));
+  EXPECT_TRUE(is_identity(parse_spec("limit 5")));  // holds nothing back by itself
+}
+
+TEST(SpecParser, LimitIsTcsWithItsDefault) {
+  EXPECT_EQ(ImpairmentSpec{}.limit, 1000u);
+  EXPECT_EQ(parse_spec("delay 1s").limit, 1000u);
+  EXPECT_EQ(parse_spec("delay 1s limit 1").limit, 1u);
+  EXPECT_EQ(parse_spec("limit 1000000 delay 1s").limit, 1'000'000u);
 }
 
 TEST(SpecParser, ReadsTheInterfacesExample) {
@@ -229,6 +248,9 @@ TEST(SpecParser, ValidSpecsRoundTripThroughToString) {
       {"seed 42 reorder-policy fifo delay 1ms 2ms", "delay 1ms 2ms reorder-policy fifo seed 42"},
       {"reorder-policy netem", ""},
       {"trace /tmp/x.csv duplicate 1%", "duplicate 1% trace /tmp/x.csv"},
+      {"limit 5 delay 10s", "delay 10s limit 5"},
+      {"delay 1ms limit 1000", "delay 1ms"},
+      {"seed 3 limit 20 reorder-policy fifo", "reorder-policy fifo limit 20 seed 3"},
   };
   for (const auto& [text, canonical] : cases) {
     const ImpairmentSpec spec = parse_spec(text);

@@ -1,9 +1,14 @@
 #include "netem/engine/trace_replay.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "netem/engine/impairment_engine.hpp"
@@ -125,6 +130,53 @@ TEST(TraceReplay, BadFilesNameTheFileAndLine) {
             "delay_ns) and optionally lost, as in delay_ms,lost; found 'latency,lost'");
   EXPECT_EQ(error_of("delay_ms,delay_us\n1,2\n"),
             "netem trace t.csv:1: expected one delay column, found delay_ms and delay_us");
+}
+
+// A FIFO or a device is refused at once: never waited on, never read whole.
+TEST(TraceReplay, RefusesFilesThatAreNotRegular) {
+  const std::string fifo = ::testing::TempDir() + "netem_trace_fifo.csv";
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {fifo, "a FIFO"}, {"/dev/zero", "a character device"}, {"/", "a directory"}};
+  for (const auto& [path, kind] : cases) {
+    try {
+      load_trace(path);
+      ADD_FAILURE() << path << ": no error";
+    } catch (const TraceError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "netem trace " + path + ": not a regular file (" + kind + ")");
+    }
+  }
+  ::unlink(fifo.c_str());
+}
+
+TEST(TraceReplay, RefusesAFileOverTheSizeLimitNamingItAndTheLimit) {
+  EXPECT_EQ(kMaxTraceBytes, std::size_t{16} << 20);
+  const std::string big = ::testing::TempDir() + "netem_trace_big.csv";
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << "delay_ms,lost\n";
+  }
+  // Sparse: the size without the disk space.
+  ASSERT_EQ(::truncate(big.c_str(), static_cast<off_t>(kMaxTraceBytes) + 1), 0);
+  try {
+    load_trace(big);
+    ADD_FAILURE() << "no error";
+  } catch (const TraceError& e) {
+    EXPECT_EQ(std::string(e.what()), "netem trace " + big +
+                                         ": larger than 16 MiB (16777216 bytes), the limit for "
+                                         "a trace");
+  }
+  // At the limit exactly, it is read (and then parsed: here, all but the header is NULs).
+  ASSERT_EQ(::truncate(big.c_str(), static_cast<off_t>(kMaxTraceBytes)), 0);
+  try {
+    load_trace(big);
+    ADD_FAILURE() << "no error";
+  } catch (const TraceError& e) {
+    EXPECT_EQ(std::string(e.what()).find("larger than"), std::string::npos) << e.what();
+  }
+  ::unlink(big.c_str());
 }
 
 }  // namespace
