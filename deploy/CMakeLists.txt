@@ -3,6 +3,7 @@
 #   <prefix>/share/ffteleop/experiments/*.pbtxt         ready experiment files
 #   <prefix>/share/ffteleop/security/make-pki.sh        DDS Security material
 #   <prefix>/lib/systemd/system/ffteleop-*@.service     one unit per role
+#   <prefix>/lib/sysusers.d/ffteleop.conf               the user the units run as
 #   <prefix>/etc/ffteleop/*.env.example                 their environment files
 include(GNUInstallDirs)
 
@@ -22,4 +23,6 @@ foreach(role slave master netem)
   ")
   install(FILES systemd/${role}.env.example DESTINATION etc/ffteleop)
 endforeach()
+# lib/, not CMAKE_INSTALL_LIBDIR: systemd looks in <prefix>/lib/sysusers.d only.
+install(FILES systemd/ffteleop.sysusers DESTINATION lib/sysusers.d RENAME ffteleop.conf)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
