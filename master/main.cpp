@@ -33,7 +33,10 @@ int run(int argc, char** argv) {
                                 "ffteleop-master", options.live.network});
   dds::CommandWriter commands(participant);
   dds::StateReader states(participant);
-  RecordingWriter recording(options.live.record_path, options.header(argc, argv));
+  RecordingWriterOptions recording_options;
+  recording_options.overwrite = options.live.overwrite_recording;
+  RecordingWriter recording(options.live.record_path, options.header(argc, argv),
+                            recording_options);
   EventMonitor monitor(recording, "ffteleop-master");
 
   // Start the operator's clock only once the slave listens, or its first
@@ -71,10 +74,18 @@ int run(int argc, char** argv) {
     bool fresh = false;
     const std::size_t n = states.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
-      const RejectReason reason = validator.check(batch[i].sample, monotonic_ns);
+      // A sample whose enum has no meaning is recorded and refused unread.
+      const bool readable = batch[i].wire_valid;
+      const RejectReason reason =
+          readable ? validator.check(batch[i].sample, monotonic_ns) : RejectReason::kBadEnum;
+      if (!readable) validator.count(RejectReason::kBadEnum);
       recording.state_received({batch[i].sample, batch[i].source_stamp_ns,
                                 batch[i].reception_stamp_ns, reason == RejectReason::kNone,
                                 reason});
+      if (!readable) {
+        monitor.rejected_on_wire(now_ns, reason, "status", batch[i].wire_enum);
+        continue;
+      }
       if (reason != RejectReason::kNone) {
         monitor.rejected(now_ns, reason);
         continue;
@@ -86,7 +97,7 @@ int run(int argc, char** argv) {
     }
     const dds::EndpointStatus link = states.status();
     monitor.update(now_ns, link);
-    slave_watch.update(now_ns, fresh, link, monitor);
+    slave_watch.update(monotonic_ns, now_ns, fresh, link, monitor);
 
     operator_model.update_phase(operator_state, seen);
     const OperatorOutput op = operator_model.output(operator_state, seen);

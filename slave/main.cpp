@@ -38,7 +38,10 @@ int run(int argc, char** argv) {
                                 "ffteleop-slave", options.live.network});
   dds::CommandReader commands(participant);
   dds::StateWriter states(participant);
-  RecordingWriter recording(options.live.record_path, options.header(argc, argv));
+  RecordingWriterOptions recording_options;
+  recording_options.overwrite = options.live.overwrite_recording;
+  RecordingWriter recording(options.live.record_path, options.header(argc, argv),
+                            recording_options);
 
   SlaveSystem slave(scenario, make_controller(options.controller, scenario));
   CommandValidator validator(scenario.safety);
@@ -70,11 +73,19 @@ int run(int argc, char** argv) {
     bool accepted = false;
     const std::size_t n = commands.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
-      const RejectReason reason = validator.check(batch[i].sample, now_ns, wall_ns);
+      // A sample whose enum has no meaning is recorded and refused unread.
+      const bool readable = batch[i].wire_valid;
+      const RejectReason reason =
+          readable ? validator.check(batch[i].sample, now_ns, wall_ns) : RejectReason::kBadEnum;
+      if (!readable) validator.count(RejectReason::kBadEnum);
       recording.command_received({batch[i].sample, batch[i].source_stamp_ns,
                                   batch[i].reception_stamp_ns, reason == RejectReason::kNone,
                                   reason});
-      if (reason != RejectReason::kNone) monitor.rejected(wall_ns, reason);
+      if (!readable) {
+        monitor.rejected_on_wire(wall_ns, reason, "phase", batch[i].wire_enum);
+      } else if (reason != RejectReason::kNone) {
+        monitor.rejected(wall_ns, reason);
+      }
       if (reason == RejectReason::kNone) {
         newest = batch[i].sample;
         accepted = true;

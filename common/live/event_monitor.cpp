@@ -117,11 +117,11 @@ void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected
   }
 }
 
-void SlaveWatch::update(std::int64_t now_ns, bool fresh, const dds::EndpointStatus& status,
-                        EventMonitor& monitor) {
+void SlaveWatch::update(std::int64_t monotonic_ns, std::int64_t wall_ns, bool fresh,
+                        const dds::EndpointStatus& status, EventMonitor& monitor) {
   if (fresh) {
-    last_fresh_ns_ = now_ns;
-    if (lost_) monitor.peer_back(now_ns);
+    last_fresh_ns_ = monotonic_ns;
+    if (lost_) monitor.peer_back(wall_ns);
     lost_ = false;
     seen_ = true;
     return;
@@ -129,11 +129,12 @@ void SlaveWatch::update(std::int64_t now_ns, bool fresh, const dds::EndpointStat
   if (!seen_ || lost_) return;
   if (status.alive_writers == 0) {
     lost_ = true;
-    monitor.peer_lost(now_ns, "state writer lost liveliness");
-  } else if (now_ns - last_fresh_ns_ > timeout_ns_) {
+    monitor.peer_lost(wall_ns, "state writer lost liveliness");
+  } else if (monotonic_ns - last_fresh_ns_ > timeout_ns_) {
     lost_ = true;
     monitor.peer_lost(
-        now_ns, "no state for " + std::to_string((now_ns - last_fresh_ns_) / 1000000) + " ms");
+        wall_ns,
+        "no state for " + std::to_string((monotonic_ns - last_fresh_ns_) / 1000000) + " ms");
   }
 }
 

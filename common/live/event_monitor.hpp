@@ -51,8 +51,10 @@ class EventMonitor {
 class SlaveWatch {
  public:
   explicit SlaveWatch(double timeout_s) : timeout_ns_(static_cast<std::int64_t>(timeout_s * 1e9)) {}
-  void update(std::int64_t now_ns, bool fresh_state, const dds::EndpointStatus& status,
-              EventMonitor& monitor);
+  // monotonic_ns times the loss (a wall-clock step neither hides nor fakes
+  // one); wall_ns stamps the events.
+  void update(std::int64_t monotonic_ns, std::int64_t wall_ns, bool fresh_state,
+              const dds::EndpointStatus& status, EventMonitor& monitor);
   void slave_status(std::int64_t now_ns, SlaveStatus status, EventMonitor& monitor);
   bool lost() const { return lost_; }
 
