@@ -8,18 +8,25 @@
 
 namespace ffteleop {
 
-std::string constant_delay_spec(double delay_s) {
-  return "delay " + netem::format_time(std::llround(delay_s * 1e9));
+std::string constant_delay_spec(double delay_s, double period_s) {
+  // netem's queue limit (tc's default 1000) must hold every sample in flight,
+  // or a long delay would drop what the plain delay line delivers.
+  const long long in_flight = std::llround(std::ceil(delay_s / period_s));
+  const long long limit = std::max(1000LL, in_flight + in_flight / 4 + 16);  // 25 % margin
+  std::string spec = "delay " + netem::format_time(std::llround(delay_s * 1e9));
+  if (limit > 1000) spec += " limit " + std::to_string(limit);
+  return spec;
 }
 
 LinkImpairments link_impairments(const Scenario& scenario,
                                  const std::optional<std::string>& forward,
                                  const std::optional<std::string>& backward) {
-  return {
-      netem::parse_direction(forward.value_or(constant_delay_spec(scenario.link.forward_delay_s)),
-                             "--netem-forward"),
-      netem::parse_direction(backward.value_or(constant_delay_spec(scenario.link.backward_delay_s)),
-                             "--netem-backward")};
+  return {netem::parse_direction(forward.value_or(constant_delay_spec(scenario.link.forward_delay_s,
+                                                                      scenario.simulation.step_s)),
+                                 "--netem-forward"),
+          netem::parse_direction(backward.value_or(constant_delay_spec(
+                                     scenario.link.backward_delay_s, scenario.simulation.step_s)),
+                                 "--netem-backward")};
 }
 
 SimulationLinks offline_links(const Scenario& scenario,

@@ -17,8 +17,10 @@ struct LinkImpairments {
   netem::DirectionImpairment backward;  // slave → master (states)
 };
 
-// "delay 100ms" for a scenario link delay of 0.1 s.
-std::string constant_delay_spec(double delay_s);
+// "delay 100ms" for a scenario link delay of 0.1 s; with a `limit` above
+// netem's default 1000 when more samples than that, one per period_s, are in
+// flight at once (2 s at 1 kHz: "delay 2s limit 2516").
+std::string constant_delay_spec(double delay_s, double period_s);
 
 // The given specs; a direction left out gets its constant scenario delay.
 // Throws ConfigError naming the option on a bad spec.

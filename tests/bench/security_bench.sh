@@ -10,7 +10,7 @@ SECS=${2:-20}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 DOMAIN=$(( ($$ % 90) + 110 ))
 . "$(dirname "$0")/bench_lib.sh"
-"$ROOT/deploy/security/make-pki.sh" "$TMP/pki" >/dev/null 2>&1 || { echo "make-pki.sh failed"; exit 1; }
+"$ROOT/deploy/security/make-pki.sh" --no-netem --master-domain "$DOMAIN" "$TMP/pki" >/dev/null 2>&1 || { echo "make-pki.sh failed"; exit 1; }
 load_cpu1 $(( SECS * 3 + 120 ))
 
 run() { # run LABEL [--secure DIR] -> recording_jitter's lines

@@ -2,7 +2,7 @@
 // three processes on localhost, with netem's `delay 100ms` each way between
 // them, and one of them killed (-9, at instants drawn from fixed seeds),
 // stopped for 0.5 s, or cut off by a 1 s burst of 100 % loss that netem takes
-// at run time (SIGHUP). After each fault the slave must be in SAFE_HOLD within
+// at run time (SIGUSR1). After each fault the slave must be in SAFE_HOLD within
 // its command timeout + 2 periods of the last command it accepted, keep |Fc|
 // and |dFc/dt| within the actuator's limits with no step in Fc or in the
 // hold factor, and return to ACTIVE once commands come back. Every recording,

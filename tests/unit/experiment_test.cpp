@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/scenario/scenario_io.hpp"
+#include "lab/link_impairments.hpp"
 #include "lab/progress.hpp"
 #include "lab/sweep_results.hpp"
 
@@ -123,6 +124,14 @@ forward: "delay 50ms"
   EXPECT_EQ(points[0].link->backward.text, "delay 100ms");
 }
 
+// A scenario delay's spec holds every sample in flight within netem's limit,
+// so the live link delivers what the offline delay line does.
+TEST(ConstantDelaySpec, RaisesTheQueueLimitForLongDelays) {
+  EXPECT_EQ(constant_delay_spec(0.1, 0.001), "delay 100ms");
+  EXPECT_EQ(constant_delay_spec(0.5, 0.001), "delay 500ms");
+  EXPECT_EQ(constant_delay_spec(2.0, 0.001), "delay 2s limit 2516");
+}
+
 TEST(FormatAxisValue, ShortestDecimalThatReadsBack) {
   EXPECT_EQ(format_axis_value(0.2), "0.2");
   EXPECT_EQ(format_axis_value(1e6), "1000000");
@@ -192,7 +201,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"axis { name: \"j\" values: [1] }\nforward: \"delay 100ms {j}ms distrib normal\"",
                 ":2:1: forward 'delay 100ms 1ms distrib normal' at j=1: netem spec: word 4 "
                 "'distrib' (column 17): expected a keyword (delay, distribution, loss, duplicate, "
-                "reorder, gap, rate, slot, seed, trace, reorder-policy)"},
+                "reorder, gap, rate, slot, seed, trace, reorder-policy, limit)"},
         BadFile{"divergence_speed_mps: 0", ":1:1: divergence_speed_mps = 0: must be > 0"},
         BadFile{"axis { name: \"d\" set { field: \"link.forward_delay_s\" } values: 1 }\n"
                 "axis { name: \"e\" set { field: \"link.forward_delay_s\" } values: 1 }",
