@@ -1,16 +1,8 @@
-# Shared by the live benchmark scripts (sourced, POSIX sh): a scratch
-# directory, children tracked in PIDS and stopped on exit (TERM, so that
-# `timeout` passes it on to the load it runs, then KILL), a bounded busy loop
+# Shared by the live benchmark scripts (sourced, POSIX sh): the scratch
+# directory and child cleanup of tests/support/scratch.sh, a bounded busy loop
 # on the other core, and the parsers of recording_jitter's key=value lines.
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.2
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+STOP_GRACE_S=0.2
+. "$(dirname "$0")/../support/scratch.sh"
 
 # load_cpu1 SECONDS: keep CPU 1 busy for at most SECONDS.
 load_cpu1() {

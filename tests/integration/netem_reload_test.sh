@@ -13,15 +13,7 @@ set -u
 BIN=$1
 DOMAIN=${2:-86}
 D1=$((DOMAIN + 1))
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.5
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+. "$(dirname "$0")/../support/scratch.sh"
 . "$(dirname "$0")/../support/check.sh"
 
 CONFIG="$TMP/netem.pbtxt"

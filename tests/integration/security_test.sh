@@ -21,15 +21,7 @@ PEER=$2
 DOMAIN=${3:-70}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 command -v openssl >/dev/null || { echo "skip: openssl is not installed"; exit 77; }
-TMP=$(mktemp -d)
-PIDS=""
-cleanup() {
-  for p in $PIDS; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.5
-  for p in $PIDS; do kill -KILL "$p" 2>/dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT INT TERM
+. "$(dirname "$0")/../support/scratch.sh"
 . "$(dirname "$0")/../support/check.sh"
 
 PKI="$ROOT/deploy/security/make-pki.sh"
