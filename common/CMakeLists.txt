@@ -11,7 +11,6 @@ add_library(ffteleop_core
   metrics/claims.cpp
   safety/safety_supervisor.cpp
   safety/sample_validator.cpp
-  safety/stream_id.cpp
   sim/slave_system.cpp
   sim/simulator.cpp
 )
@@ -27,7 +26,7 @@ add_subdirectory(scenario)
 # Edges: real-time loop helpers, and the command-line options all programs share.
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
-add_library(ffteleop_rt rt/realtime.cpp)
+add_library(ffteleop_rt rt/realtime.cpp rt/stream_id.cpp)
 target_include_directories(ffteleop_rt PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ffteleop_rt PUBLIC Threads::Threads PRIVATE ffteleop_warnings)
 

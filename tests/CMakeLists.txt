@@ -49,7 +49,7 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${CLANG_FORMAT})
   set_tests_properties(clang_format PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
-ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core)
+ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core ffteleop_rt)
 
 
 ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "common/rt/stream_id.hpp"
 #include "common/safety/safety_supervisor.hpp"
 #include "common/safety/sample_validator.hpp"
-#include "common/safety/stream_id.hpp"
 
 namespace ffteleop {
 namespace {

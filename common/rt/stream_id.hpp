@@ -1,4 +1,5 @@
-// A writer's stream identity (docs/reliability.md, "Command streams").
+// A writer's stream identity (docs/reliability.md, "Command streams"): drawn
+// from the operating system, so it lives at the edge, not in the pure core.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "common/safety/stream_id.hpp"
+#include "common/rt/stream_id.hpp"
 
 #include <random>
 
