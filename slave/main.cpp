@@ -104,9 +104,10 @@ int run(int argc, char** argv) {
     if (!fault && !is_finite(out)) {
       fault = true;
       monitor.fault(wall_ns, "non-finite controller output: controller diverged");
-    }
-    if (fault) {
       applied = SafetySupervisor::apply(newest, 0.0);
+    }
+    const double hold_factor = fault ? 0.0 : safety.hold_factor;
+    if (fault) {
       out = last_good;
       out.control_force_n = 0.0;
       out.control_force_dot_nps = 0.0;
@@ -128,7 +129,7 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    recording.slave_step({wall_ns, out, applied, state.status, fault ? 0.0 : safety.hold_factor,
+    recording.slave_step({wall_ns, out, applied, state.status, hold_factor,
                           fault ? ControllerDiagnostics{} : slave.diagnostics(applied), now_ns});
     if (fault) continue;  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.

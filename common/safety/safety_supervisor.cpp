@@ -16,10 +16,12 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
   // Count deadline misses that were not followed by a fresh command.
   const std::uint64_t new_misses = in.deadline_missed_total - deadline_seen_;
   deadline_seen_ = in.deadline_missed_total;
-  const auto gap_s = [&] { return static_cast<double>(in.now_ns - last_accept_ns_) * 1e-9; };
+  // The resume run is unbroken only if no gap within it exceeds resume_max_gap_s.
+  if (!have_accepted_ ||
+      static_cast<double>(in.now_ns - last_accept_ns_) * 1e-9 > p_.resume_max_gap_s) {
+    fresh_in_a_row_ = 0;
+  }
   if (in.command_accepted) {
-    // The resume run is unbroken only if no gap within it exceeds resume_max_gap_s.
-    if (!have_accepted_ || gap_s() > p_.resume_max_gap_s) fresh_in_a_row_ = 0;
     if (status_ != SlaveStatus::kActive) {
       fresh_in_a_row_ = std::min(fresh_in_a_row_ + 1, p_.fresh_commands_to_resume);
     }
@@ -51,7 +53,6 @@ SupervisorOutput SafetySupervisor::update(const SupervisorInput& in) {
       fresh_in_a_row_ = 0;
     }
   } else if (status_ == SlaveStatus::kSafeHold) {
-    if (!have_accepted_ || gap_s() > p_.resume_max_gap_s) fresh_in_a_row_ = 0;
     if (in.writer_alive && fresh_in_a_row_ >= p_.fresh_commands_to_resume) {
       status_ = SlaveStatus::kActive;
       cause_ = HoldCause::kNone;
