@@ -1,18 +1,18 @@
 # Pure core: models, controllers, metrics, simulator. No DDS, threads, clocks.
 add_library(ffteleop_core
-  model/environment.cpp
-  model/operator_model.cpp
-  model/command_filter.cpp
-  control/rbf_network.cpp
-  control/direct_force.cpp
-  control/backstepping.cpp
-  control/controller_factory.cpp
-  metrics/metrics.cpp
-  metrics/claims.cpp
-  safety/safety_supervisor.cpp
-  safety/sample_validator.cpp
-  sim/slave_system.cpp
-  sim/simulator.cpp
+  core/model/environment.cpp
+  core/model/operator_model.cpp
+  core/model/command_filter.cpp
+  core/control/rbf_network.cpp
+  core/control/direct_force.cpp
+  core/control/backstepping.cpp
+  core/control/controller_factory.cpp
+  core/metrics/metrics.cpp
+  core/metrics/claims.cpp
+  core/safety/safety_supervisor.cpp
+  core/safety/sample_validator.cpp
+  core/sim/slave_system.cpp
+  core/sim/simulator.cpp
 )
 target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ffteleop_core PUBLIC Eigen3::Eigen PRIVATE ffteleop_warnings)
@@ -21,26 +21,26 @@ target_link_libraries(ffteleop_core PUBLIC Eigen3::Eigen PRIVATE ffteleop_warnin
 target_compile_options(ffteleop_core PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 
 # Edge: scenario files in protobuf text format <-> typed Scenario.
-add_subdirectory(scenario)
+add_subdirectory(edge/config)
 
 # Edges: real-time loop helpers, and the command-line options all programs share.
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
-add_library(ffteleop_rt rt/realtime.cpp rt/stream_id.cpp)
+add_library(ffteleop_rt edge/rt/realtime.cpp edge/rt/stream_id.cpp)
 target_include_directories(ffteleop_rt PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ffteleop_rt PUBLIC Threads::Threads PRIVATE ffteleop_warnings)
 
-add_library(ffteleop_cli cli/scenario_options.cpp cli/program_options.cpp cli/network_cli.cpp)
+add_library(ffteleop_cli edge/cli/scenario_options.cpp edge/cli/program_options.cpp edge/cli/network_cli.cpp)
 target_link_libraries(ffteleop_cli
   PUBLIC ffteleop_scenario_io ffteleop_rt ffteleop_dds_options Boost::program_options
   PRIVATE ffteleop_warnings)
 
 # Edges: DDS endpoints and crash-tolerant recordings.
-add_subdirectory(dds)
-add_subdirectory(record)
+add_subdirectory(edge/dds)
+add_subdirectory(edge/record)
 
 # What the live programs share on top of the edges: event monitoring, headers.
-add_library(ffteleop_live live/event_monitor.cpp live/recording_header.cpp)
+add_library(ffteleop_live edge/live/event_monitor.cpp edge/live/recording_header.cpp)
 target_link_libraries(ffteleop_live
   PUBLIC ffteleop_dds ffteleop_record ffteleop_scenario_io ffteleop_core
   PRIVATE ffteleop_warnings)

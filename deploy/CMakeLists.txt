@@ -1,5 +1,5 @@
 # What `cmake --install` lays out besides the programs (README "Install"):
-#   <prefix>/share/ffteleop/dds/ffteleop_profiles.xml   (common/dds)
+#   <prefix>/share/ffteleop/dds/ffteleop_profiles.xml   (common/edge/dds)
 #   <prefix>/share/ffteleop/experiments/*.pbtxt         ready experiment files
 #   <prefix>/share/ffteleop/security/make-pki.sh        DDS Security material
 #   <prefix>/lib/systemd/system/ffteleop-*@.service     one unit per role

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Fast DDS 2.9 QoS profiles of ffteleop (INTERFACES.md, "DDS topics").
-  Loaded by common/dds (ffteleop::dds::Participant); QoS lives here, not in
+  Fast DDS 2.9 QoS profiles of ffteleop (docs/interfaces.md, "DDS topics").
+  Loaded by common/edge/dds (ffteleop::dds::Participant); QoS lives here, not in
   code. Override the file with $FFTELEOP_DDS_PROFILES or ParticipantOptions.
 
   Profiles (participants; chosen by the programs' discovery option, README "Two hosts"):
@@ -68,7 +68,7 @@
     <participant profile_name="ffteleop_participant_loopback">
       <rtps>
         <!-- No built-in UDPv4-on-all-interfaces and no shared memory: the one
-             transport above. UDP-only is also what PLATFORM.md's latency
+             transport above. UDP-only is also what docs/platform.md's latency
              figures were measured with. -->
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
@@ -259,7 +259,7 @@
         the same lease (offered <= requested).
       * data_sharing OFF: Fast DDS turns data sharing on by itself for plain
         types between processes on one host, bypassing the transport, and then
-        loses 0.2-0.8 % of samples at 1 kHz with KEEP_LAST 1 (PLATFORM.md).
+        loses 0.2-0.8 % of samples at 1 kHz with KEEP_LAST 1 (docs/platform.md).
       * publishMode SYNCHRONOUS (writer): write() sends on the caller's thread,
         no hop through Fast DDS's sending thread; best effort never waits.
     -->

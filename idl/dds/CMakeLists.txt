@@ -16,7 +16,7 @@ set(FFTELEOP_IDL_OUTPUTS
 )
 
 # -replace: without it fastddsgen silently keeps stale files from an older IDL.
-# No -typeros2: the type names must stay "ffteleop::msg::..." (INTERFACES.md).
+# No -typeros2: the type names must stay "ffteleop::msg::..." (docs/interfaces.md).
 add_custom_command(
   OUTPUT ${FFTELEOP_IDL_OUTPUTS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FFTELEOP_IDL_OUT_DIR}

@@ -32,7 +32,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/dds/participant.hpp"  // default_profiles_file() only
+#include "common/edge/dds/participant.hpp"  // default_profiles_file() only
 #include "idl/dds/ffteleopPubSubTypes.h"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <iostream>
 
-#include "common/rt/realtime.hpp"
+#include "common/edge/rt/realtime.hpp"
 #include "tests/bench/jitter_stats.hpp"
 
 int main(int argc, char** argv) {

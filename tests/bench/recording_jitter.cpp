@@ -5,8 +5,8 @@
 #include <iostream>
 #include <unordered_map>
 
-#include "common/record/recording_reader.hpp"
-#include "lab/recording_analysis.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "lab/analysis/recording_analysis.hpp"
 #include "tests/bench/jitter_stats.hpp"
 
 int main(int argc, char** argv) {

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <vector>
 
-#include "common/control/controller_factory.hpp"
-#include "common/model/operator_model.hpp"
-#include "common/sim/simulator.hpp"
-#include "common/sim/slave_system.hpp"
+#include "common/core/control/controller_factory.hpp"
+#include "common/core/model/operator_model.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "common/core/sim/slave_system.hpp"
 
 namespace ffteleop {
 namespace {

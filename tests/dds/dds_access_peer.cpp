@@ -17,8 +17,8 @@
 #include <memory>
 #include <string>
 
-#include "common/dds/endpoints.hpp"
-#include "common/dds/participant.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/dds/participant.hpp"
 
 namespace {
 

@@ -32,10 +32,10 @@
 #include <thread>
 #include <vector>
 
-#include "common/dds/conversions.hpp"
-#include "common/dds/endpoints.hpp"
-#include "common/dds/participant.hpp"
-#include "common/dds/participant_core.hpp"
+#include "common/edge/dds/conversions.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/dds/participant.hpp"
+#include "common/edge/dds/participant_core.hpp"
 #include "gtest/gtest.h"
 #include "tests/dds/test_domain.hpp"
 #include "tests/dds/test_samples.hpp"
@@ -51,7 +51,7 @@ using testing::TestDomain;
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
-// Generous: discovery normally takes milliseconds but PLATFORM.md saw ~3 s
+// Generous: discovery normally takes milliseconds but docs/platform.md saw ~3 s
 // after a missed first announcement, and CI machines are busy.
 constexpr auto kMatchTimeout = 20s;
 

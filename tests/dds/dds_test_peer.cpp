@@ -16,8 +16,8 @@
 #include <string>
 #include <thread>
 
-#include "common/dds/endpoints.hpp"
-#include "common/dds/participant.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/dds/participant.hpp"
 #include "tests/dds/test_samples.hpp"
 
 namespace {

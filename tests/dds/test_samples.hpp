@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "common/model/samples.hpp"
+#include "common/core/model/samples.hpp"
 
 namespace ffteleop::dds::testing {
 

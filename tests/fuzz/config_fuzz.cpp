@@ -5,8 +5,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "common/scenario/scenario_io.hpp"
-#include "lab/experiment.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "lab/sweep/experiment.hpp"
 #include "netem/relay/relay_config.hpp"
 #include "tests/fuzz/fuzz_file.hpp"
 

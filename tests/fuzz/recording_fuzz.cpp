@@ -1,11 +1,11 @@
-// libFuzzer target: the recording reader (common/record). Any bytes either
+// libFuzzer target: the recording reader (common/edge/record). Any bytes either
 // are refused at open (std::runtime_error naming the file) or read record by
 // record until a clean end or a stop reason; no partial record is returned.
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 
-#include "common/record/recording_reader.hpp"
+#include "common/edge/record/recording_reader.hpp"
 #include "tests/fuzz/fuzz_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

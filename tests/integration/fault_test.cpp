@@ -17,8 +17,8 @@
 #include <memory>
 #include <random>
 
-#include "common/record/recording_reader.hpp"
-#include "common/rt/realtime.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/rt/realtime.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"
@@ -77,7 +77,7 @@ class FaultTest : public testing::LiveFixture {
     write_link(kDelay);
   }
   // A kill -9 leaves the dead process's Fast DDS shared-memory segments in
-  // /dev/shm (PLATFORM.md); Fast DDS's own tool removes those whose owner is
+  // /dev/shm (docs/platform.md); Fast DDS's own tool removes those whose owner is
   // gone, and only those.
   void TearDown() override {
     if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <numeric>
 
-#include "common/record/recording_reader.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
-#include "lab/link_impairments.hpp"
-#include "lab/recording_analysis.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "lab/live/link_impairments.hpp"
+#include "lab/analysis/recording_analysis.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"

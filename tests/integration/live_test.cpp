@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <map>
 
-#include "common/record/recording_reader.hpp"
-#include "common/rt/realtime.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
-#include "lab/recording_analysis.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/rt/realtime.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "lab/analysis/recording_analysis.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "common/control/controller.hpp"
-#include "common/live/recording_header.hpp"
-#include "common/record/recording_writer.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
+#include "common/core/control/controller.hpp"
+#include "common/edge/live/recording_header.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@ CYCLONE=$2
 DOMAIN=${3:-76}
 SECONDS_RUN=5
 FORCE=0.3
-# Cyclone on loopback only (PLATFORM.md), whatever the caller's environment
+# Cyclone on loopback only (docs/platform.md), whatever the caller's environment
 # says (cyclone_master's built-in default, spelled out): lo, no multicast (lo
 # has none), fixed participant indices and a peer at 127.0.0.1 to meet the
 # Fast DDS loopback profile's unicast discovery.

@@ -25,7 +25,7 @@
 #include "ffteleop.h"
 
 // Used when CYCLONEDDS_URI is unset: Cyclone, like Fast DDS, would otherwise
-// announce itself on every interface (PLATFORM.md). lo carries no multicast
+// announce itself on every interface (docs/platform.md). lo carries no multicast
 // (Cyclone would only warn and turn it off). Fixed participant indices give
 // well-known unicast ports, which the Fast DDS loopback profile's initial
 // peers (127.0.0.1, ids 0..9) reach; the peer list lets us reach it.
@@ -119,7 +119,7 @@ static void ramp(double t_s, double ramp_s, double amplitude, ffteleop_msg_Force
 // Cyclone's defaults (writer RELIABLE, deadline and lease infinite) must not
 // stay: an infinite offered deadline or lease fails a 10 ms / 50 ms request.
 // XCDR1 only: with XCDR2 on either side Fast DDS 2.9 matches but no data
-// flows (PLATFORM.md).
+// flows (docs/platform.md).
 static dds_qos_t* stream_qos(int32_t depth) {
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -284,7 +284,7 @@ static int run(const struct Options* o) {
   const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
   if (participant < 0) return dds_failed("cannot create the participant", participant);
 
-  // Same names as common/dds (participant_core.hpp); idlc gives the same type names.
+  // Same names as common/edge/dds (participant_core.hpp); idlc gives the same type names.
   dds_qos_t* writer_qos = stream_qos(1);
   dds_qos_t* reader_qos = stream_qos(kBatch);
   const dds_entity_t command_topic = dds_create_topic(participant, &ffteleop_msg_ForceCommand_desc,

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "common/record/recording.hpp"
+#include "common/edge/record/recording.hpp"
 
 namespace ffteleop::testing {
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "common/record/recording_reader.hpp"
+#include "common/edge/record/recording_reader.hpp"
 #include "tests/support/stall_evidence.hpp"
 
 namespace {

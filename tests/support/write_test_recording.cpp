@@ -10,7 +10,7 @@
 #include <iostream>
 #include <string>
 
-#include "common/record/recording_writer.hpp"
+#include "common/edge/record/recording_writer.hpp"
 
 int main(int argc, char** argv) {
   using namespace ffteleop;

@@ -1,4 +1,4 @@
-#include "common/control/backstepping.hpp"
+#include "common/core/control/backstepping.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "common/control/controller_factory.hpp"
-#include "common/sim/slave_system.hpp"
+#include "common/core/control/controller_factory.hpp"
+#include "common/core/sim/slave_system.hpp"
 
 namespace ffteleop {
 namespace {

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "common/record/recording_reader.hpp"
-#include "common/record/recording_writer.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "lab/experiment.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "lab/sweep/experiment.hpp"
 #include "netem/engine/schedule.hpp"
 #include "netem/engine/spec_error.hpp"
 #include "netem/engine/trace_replay.hpp"

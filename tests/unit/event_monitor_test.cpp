@@ -1,6 +1,6 @@
 // EventMonitor's records of flagged samples and its exit summary of a
 // recording that could not be written.
-#include "common/live/event_monitor.hpp"
+#include "common/edge/live/event_monitor.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "common/record/recording_reader.hpp"
+#include "common/edge/record/recording_reader.hpp"
 
 namespace ffteleop {
 namespace {

@@ -1,7 +1,7 @@
-// Experiment files (lab/experiment): parsing, checks with located messages,
-// point expansion; the sweep results store (lab/sweep_results): rows,
-// resume, cut lines; progress formatting (lab/progress).
-#include "lab/experiment.hpp"
+// Experiment files (lab/sweep/experiment): parsing, checks with located messages,
+// point expansion; the sweep results store (lab/sweep/sweep_results): rows,
+// resume, cut lines; progress formatting (lab/sweep/progress).
+#include "lab/sweep/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/scenario/scenario_io.hpp"
-#include "lab/link_impairments.hpp"
-#include "lab/progress.hpp"
-#include "lab/sweep_results.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "lab/live/link_impairments.hpp"
+#include "lab/sweep/progress.hpp"
+#include "lab/sweep/sweep_results.hpp"
 
 namespace ffteleop {
 namespace {

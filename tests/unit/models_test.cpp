@@ -2,20 +2,20 @@
 
 #include <cmath>
 
-#include "common/control/controller_factory.hpp"
-#include "common/model/command_filter.hpp"
-#include "common/model/environment.hpp"
-#include "common/model/operator_model.hpp"
-#include "common/model/plant.hpp"
-#include "common/sim/channel.hpp"
-#include "common/sim/slave_system.hpp"
+#include "common/core/control/controller_factory.hpp"
+#include "common/core/model/command_filter.hpp"
+#include "common/core/model/environment.hpp"
+#include "common/core/model/operator_model.hpp"
+#include "common/core/model/plant.hpp"
+#include "common/core/sim/channel.hpp"
+#include "common/core/sim/slave_system.hpp"
 
 namespace ffteleop {
 namespace {
 
 TEST(Environment, TissueForceIsStiffnessTimesDepthPlusDamping) {
   const Environment env(EnvironmentParams{});
-  // K_t(7.5 mm⁻) ≈ 0.25 N/m: 1.875 mN spring + 0.5 mN damping at 1 mm/s (REFERENCE §7 #1).
+  // K_t(7.5 mm⁻) ≈ 0.25 N/m: 1.875 mN spring + 0.5 mN damping at 1 mm/s (docs/model.md §7 #1).
   EXPECT_NEAR(env.force_n(0.0075 - 1e-12, 0.001), 0.25 * 0.0075 + 0.5 * 0.001, 1e-12);
   EXPECT_NEAR(env.stiffness_n_per_m(0.0), 0.05, 1e-15);
 }

@@ -1,8 +1,8 @@
-// The live programs' DDS network options (common/cli/network_cli,
-// common/dds/network_options): implied modes and every refusal.
+// The live programs' DDS network options (common/edge/cli/network_cli,
+// common/edge/dds/network_options): implied modes and every refusal.
 #include <gtest/gtest.h>
 
-#include "common/cli/network_cli.hpp"
+#include "common/edge/cli/network_cli.hpp"
 
 namespace ffteleop {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "common/cli/network_cli.hpp"
-#include "common/dds/network_options.hpp"
+#include "common/edge/cli/network_cli.hpp"
+#include "common/edge/dds/network_options.hpp"
 
 namespace ffteleop {
 namespace {

@@ -1,4 +1,4 @@
-// The paper scenario (60 s) against the reference values of REFERENCE.md §7
+// The paper scenario (60 s) against the reference values of docs/model.md §7
 // (literal configuration), and the claim table it gives.
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <map>
 #include <optional>
 
-#include "common/metrics/claims.hpp"
-#include "common/sim/simulator.hpp"
+#include "common/core/metrics/claims.hpp"
+#include "common/core/sim/simulator.hpp"
 
 namespace ffteleop {
 namespace {
@@ -27,7 +27,7 @@ struct Reference {
   double max_abs_fc_dot_nps;
 };
 
-// REFERENCE.md §7, "Reference values, literal configuration".
+// docs/model.md §7, "Reference values, literal configuration".
 const std::map<ControllerKind, Reference> kReference = {
     {ControllerKind::kDirect,
      {1.49, 2.77e-3, 1.77e-3, 35.0, 21.1, 8.65e-3, 17.6e-3, 4.85e-3, 16.3e-3, 121e-3}},
@@ -97,7 +97,7 @@ TEST_F(PaperScenario, ClaimTableIsHonestAboutTheLiteralConfiguration) {
     std::printf("%-48s %-22s %-10s %s\n", c.claim.c_str(), c.paper.c_str(), measured,
                 std::string(verdict_name(c.verdict)).c_str());
   }
-  // The reference study's findings (REFERENCE §7): TF and over-parameterized agree
+  // The reference study's findings (docs/model.md §7): TF and over-parameterized agree
   // within 0.1 %; the overshoot drops to ~0.80 of direct force; B and C never settle.
   ASSERT_EQ(claims.size(), 9u);
   EXPECT_NEAR(*claims[1].measured, 0.80, 0.03);
@@ -116,7 +116,7 @@ TEST(PaperCalibrated, ReproducesTheReferenceStudysCalibratedFigures) {
   s.backstepping.beta_alpha = 1e4;
   const Metrics b = Simulator(s, ControllerKind::kBackstepping).run().metrics;
   const Metrics c = Simulator(s, ControllerKind::kTuning).run().metrics;
-  // REFERENCE §7 "A calibrated configuration".
+  // docs/model.md §7 "A calibrated configuration".
   expect_close("B overshoot", b.puncture_overshoot_mps, 1.649e-3);
   expect_close("C overshoot", c.puncture_overshoot_mps, 1.536e-3);
   expect_close("B settling", b.collision_settling_s, 4.82);
@@ -158,7 +158,7 @@ TEST(Determinism, TwoRunsGiveBitIdenticalTraces) {
 }
 
 TEST(ExactDerivatives, MakeTheOperatorLoopUnstableAsReferenceSaysForTuning) {
-  // REFERENCE §7 #5: with exact derivatives the loop is unstable (~150 mm/s).
+  // docs/model.md §7 #5: with exact derivatives the loop is unstable (~150 mm/s).
   Scenario s;
   s.command_filter.mode = CommandFilterMode::kExact;
   const Metrics m = Simulator(s, ControllerKind::kTuning).run().metrics;

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Smoke test for lab/plot_figures.py: two small synthetic traces in, six non-empty PNGs
+# Smoke test for lab/scripts/plot_figures.py: two small synthetic traces in, six non-empty PNGs
 # out, and a one-line error naming the column when a trace lacks one.
 # Exit 0 on success, 1 on failure, 77 (the usual "skipped" code) when Debian's python3
 # has no matplotlib/numpy.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-script="${PLOT_FIGURES:-$here/../../lab/plot_figures.py}"
+script="${PLOT_FIGURES:-$here/../../lab/scripts/plot_figures.py}"
 python=/usr/bin/python3
 
 fail() { echo "plot_figures_smoke: FAIL: $*" >&2; exit 1; }

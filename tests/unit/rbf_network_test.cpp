@@ -1,4 +1,4 @@
-#include "common/control/rbf_network.hpp"
+#include "common/core/control/rbf_network.hpp"
 
 #include <gtest/gtest.h>
 

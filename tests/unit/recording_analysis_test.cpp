@@ -1,4 +1,4 @@
-#include "lab/recording_analysis.hpp"
+#include "lab/analysis/recording_analysis.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,17 +14,17 @@
 #include <string>
 #include <vector>
 
-#include "common/record/recording_reader.hpp"
-#include "common/record/recording_writer.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
-#include "lab/figures.hpp"
-#include "lab/html_report.hpp"
-#include "lab/metrics_json.hpp"
-#include "lab/recording_report.hpp"
-#include "lab/report.hpp"
-#include "lab/report_command.hpp"
-#include "lab/trace_csv.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "lab/report/figures.hpp"
+#include "lab/report/html_report.hpp"
+#include "lab/analysis/metrics_json.hpp"
+#include "lab/report/recording_report.hpp"
+#include "lab/report/report.hpp"
+#include "lab/commands/report_command.hpp"
+#include "lab/analysis/trace_csv.hpp"
 
 namespace ffteleop {
 namespace {

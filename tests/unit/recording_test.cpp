@@ -16,9 +16,9 @@
 #include <thread>
 #include <vector>
 
-#include "common/record/record_codec.hpp"
-#include "common/record/recording_reader.hpp"
-#include "common/record/recording_writer.hpp"
+#include "common/edge/record/record_codec.hpp"
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/record/recording_writer.hpp"
 
 namespace ffteleop {
 namespace {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Smoke test for lab/plot_delays.py and lab/markdown_to_html.py: good input gives a PNG
+# Smoke test for lab/scripts/plot_delays.py and lab/scripts/markdown_to_html.py: good input gives a PNG
 # (an HTML page) and its path on stdout; bad input exits non-zero with one line on
 # stderr naming the file and the reason.
 # Exit 0 on success, 1 on failure, 77 (skipped) when Debian's python3 lacks matplotlib,
@@ -7,8 +7,8 @@
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-delays="$here/../../lab/plot_delays.py"
-to_html="$here/../../lab/markdown_to_html.py"
+delays="$here/../../lab/scripts/plot_delays.py"
+to_html="$here/../../lab/scripts/markdown_to_html.py"
 python=/usr/bin/python3
 
 fail() { echo "report_scripts_smoke: FAIL: $*" >&2; exit 1; }

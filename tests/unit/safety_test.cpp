@@ -3,9 +3,9 @@
 #include <cmath>
 #include <limits>
 
-#include "common/rt/stream_id.hpp"
-#include "common/safety/safety_supervisor.hpp"
-#include "common/safety/sample_validator.hpp"
+#include "common/edge/rt/stream_id.hpp"
+#include "common/core/safety/safety_supervisor.hpp"
+#include "common/core/safety/sample_validator.hpp"
 
 namespace ffteleop {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/scenario/scenario_io.hpp"
+#include "common/edge/config/scenario_io.hpp"
 
 #include <google/protobuf/text_format.h>
 #include <gtest/gtest.h>
@@ -10,8 +10,8 @@
 #include <set>
 #include <type_traits>
 
-#include "common/scenario/scenario_proto.hpp"
-#include "common/scenario/scenario_schema.hpp"
+#include "common/edge/config/scenario_proto.hpp"
+#include "common/edge/config/scenario_schema.hpp"
 
 namespace ffteleop {
 namespace {

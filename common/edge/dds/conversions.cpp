@@ -1,0 +1,110 @@
+#include "common/edge/dds/conversions.hpp"
+
+namespace ffteleop::dds {
+
+namespace {
+
+// Spelled out case by case (not a cast) so that a renumbered enumerator on
+// either side is a compile-visible change here rather than a silent remap.
+ffteleop::msg::OperatorPhase to_wire(OperatorPhase phase) {
+  switch (phase) {
+    case OperatorPhase::kMove:
+      return ffteleop::msg::MOVE;
+    case OperatorPhase::kPush:
+      return ffteleop::msg::PUSH;
+  }
+  return ffteleop::msg::MOVE;  // unreachable for valid enumerators
+}
+
+ffteleop::msg::SlaveStatus to_wire(SlaveStatus status) {
+  switch (status) {
+    case SlaveStatus::kActive:
+      return ffteleop::msg::ACTIVE;
+    case SlaveStatus::kSafeHold:
+      return ffteleop::msg::SAFE_HOLD;
+    case SlaveStatus::kFault:
+      return ffteleop::msg::FAULT;
+  }
+  return ffteleop::msg::FAULT;  // unreachable for valid enumerators
+}
+
+bool from_wire(ffteleop::msg::OperatorPhase in, OperatorPhase& out) {
+  switch (in) {
+    case ffteleop::msg::MOVE:
+      out = OperatorPhase::kMove;
+      return true;
+    case ffteleop::msg::PUSH:
+      out = OperatorPhase::kPush;
+      return true;
+  }
+  return false;
+}
+
+bool from_wire(ffteleop::msg::SlaveStatus in, SlaveStatus& out) {
+  switch (in) {
+    case ffteleop::msg::ACTIVE:
+      out = SlaveStatus::kActive;
+      return true;
+    case ffteleop::msg::SAFE_HOLD:
+      out = SlaveStatus::kSafeHold;
+      return true;
+    case ffteleop::msg::FAULT:
+      out = SlaveStatus::kFault;
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out) {
+  out.seq(in.seq);
+  out.stamp_ns(in.stamp_ns);
+  out.force_n(in.force_n);
+  out.force_dot_nps(in.force_dot_nps);
+  out.force_ddot_nps2(in.force_ddot_nps2);
+  out.phase(to_wire(in.phase));
+  out.stream_id(in.stream_id);
+}
+
+void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out) {
+  out.seq(in.seq);
+  out.stamp_ns(in.stamp_ns);
+  out.command_seq(in.command_seq);
+  out.command_stamp_ns(in.command_stamp_ns);
+  out.position_m(in.position_m);
+  out.velocity_mps(in.velocity_mps);
+  out.acceleration_mps2(in.acceleration_mps2);
+  out.measured_force_n(in.measured_force_n);
+  out.control_force_n(in.control_force_n);
+  out.desired_force_n(in.desired_force_n);
+  out.status(to_wire(in.status));
+  out.stream_id(in.stream_id);
+}
+
+bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
+  out.seq = in.seq();
+  out.stamp_ns = in.stamp_ns();
+  out.force_n = in.force_n();
+  out.force_dot_nps = in.force_dot_nps();
+  out.force_ddot_nps2 = in.force_ddot_nps2();
+  out.stream_id = in.stream_id();
+  return from_wire(in.phase(), out.phase);
+}
+
+bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out) {
+  out.seq = in.seq();
+  out.stamp_ns = in.stamp_ns();
+  out.command_seq = in.command_seq();
+  out.command_stamp_ns = in.command_stamp_ns();
+  out.position_m = in.position_m();
+  out.velocity_mps = in.velocity_mps();
+  out.acceleration_mps2 = in.acceleration_mps2();
+  out.measured_force_n = in.measured_force_n();
+  out.control_force_n = in.control_force_n();
+  out.desired_force_n = in.desired_force_n();
+  out.stream_id = in.stream_id();
+  return from_wire(in.status(), out.status);
+}
+
+}  // namespace ffteleop::dds

@@ -1,0 +1,20 @@
+// Core structs (common/core/model/samples.hpp) <-> the IDL types fastddsgen makes
+// from idl/ffteleop.idl. Every field is copied bit for bit; enums map by name.
+// The writing direction cannot fail. The reading direction fails only when an
+// enum carries a value our IDL does not define (a foreign or newer writer):
+// there is no exact core value for it.
+#pragma once
+
+#include "common/core/model/samples.hpp"
+#include "idl/dds/ffteleop.h"
+
+namespace ffteleop::dds {
+
+void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out);
+void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out);
+
+// False (and `out` unspecified) if an enum is out of range.
+[[nodiscard]] bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out);
+[[nodiscard]] bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out);
+
+}  // namespace ffteleop::dds

@@ -1,0 +1,70 @@
+// Turns what the live loops observe (DDS status counters, safety transitions,
+// the peer's silence) into recorded events and one-line notices on stderr.
+// Called from the 1 kHz loops: it only compares counters unless something
+// changed, and prints only on changes (rare by construction).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/core/safety/safety_supervisor.hpp"
+#include "common/core/safety/sample_validator.hpp"
+
+namespace ffteleop {
+
+class EventMonitor {
+ public:
+  EventMonitor(RecordingWriter& recording, std::string program)
+      : recording_(recording), program_(std::move(program)) {}
+
+  void update(std::int64_t now_ns, const dds::EndpointStatus& status);
+  void status_changed(std::int64_t now_ns, const SupervisorOutput& safety);
+  void fault(std::int64_t now_ns, const std::string& why);
+  void peer_lost(std::int64_t now_ns, const std::string& why);
+  void peer_back(std::int64_t now_ns);
+  void rejected(std::int64_t now_ns, RejectReason reason);
+  // A sample take() flagged (dds::Received::wire_valid false): the event's
+  // detail names the field and the value received, e.g. "bad_enum: phase 7".
+  // No allocation.
+  void rejected_on_wire(std::int64_t now_ns, RejectReason reason, const char* field,
+                        std::int64_t wire_value);
+  void notice(const std::string& line) const;
+
+  // Totals on stderr at exit, and the recording's failure if writing it failed.
+  void print_summary(const char* what, const std::uint64_t* rejected_by_reason) const;
+
+  std::uint64_t safe_hold_entries() const { return safe_hold_entries_; }
+
+ private:
+  RecordingWriter& recording_;
+  std::string program_;
+  dds::EndpointStatus last_{};
+  std::uint64_t safe_hold_entries_ = 0;
+  std::uint64_t peer_losses_ = 0;
+};
+
+// The master's own deadline on the slave's state: fresh states stop for longer
+// than the timeout, or the slave's writer loses liveliness, and the slave is
+// reported lost; it is reported back when fresh states return.
+class SlaveWatch {
+ public:
+  explicit SlaveWatch(double timeout_s) : timeout_ns_(static_cast<std::int64_t>(timeout_s * 1e9)) {}
+  // monotonic_ns times the loss (a wall-clock step neither hides nor fakes
+  // one); wall_ns stamps the events.
+  void update(std::int64_t monotonic_ns, std::int64_t wall_ns, bool fresh_state,
+              const dds::EndpointStatus& status, EventMonitor& monitor);
+  void slave_status(std::int64_t now_ns, SlaveStatus status, EventMonitor& monitor);
+  bool lost() const { return lost_; }
+
+ private:
+  std::int64_t timeout_ns_;
+  std::int64_t last_fresh_ns_ = 0;
+  bool seen_ = false;
+  bool lost_ = false;
+  SlaveStatus last_status_ = SlaveStatus::kActive;
+  bool have_status_ = false;
+};
+
+}  // namespace ffteleop

@@ -1,0 +1,14 @@
+// The header every live recording starts with.
+#pragma once
+
+#include <string_view>
+
+#include "common/edge/record/recording.hpp"
+#include "common/core/scenario/scenario.hpp"
+
+namespace ffteleop {
+
+RecordingHeader make_recording_header(std::string_view role, std::string_view controller,
+                                      const Scenario& scenario, int argc, char** argv);
+
+}  // namespace ffteleop

@@ -1,0 +1,46 @@
+// Real-time edges for the 1 kHz loops: clocks, absolute-time periodic sleep,
+// SCHED_FIFO / mlockall / CPU pinning with graceful fallback, stop signals.
+#pragma once
+
+#include <cstdint>
+#include <ctime>
+#include <string>
+#include <vector>
+
+namespace ffteleop::rt {
+
+std::int64_t realtime_ns();   // CLOCK_REALTIME: the stamps on the wire (docs/interfaces.md)
+std::int64_t monotonic_ns();  // CLOCK_MONOTONIC: scheduling
+
+struct RtOptions {
+  bool enabled = false;  // --rt: SCHED_FIFO + mlockall
+  int priority = 80;     // SCHED_FIFO priority
+  int cpu = -1;          // pin to this CPU (with or without --rt); -1: no pinning
+};
+
+// Applies what it can; returns one warning per thing not permitted (never throws).
+std::vector<std::string> apply_rt_options(const RtOptions& options);
+
+// Wakes at start + k·period on CLOCK_MONOTONIC (absolute time, so the period
+// does not drift with the work done in it).
+class PeriodicTimer {
+ public:
+  explicit PeriodicTimer(std::int64_t period_ns);
+  // Sleeps until the next tick; returns how many ticks were missed (0 normally).
+  // After an overrun longer than a period it re-anchors instead of bursting.
+  int wait();
+  std::int64_t period_ns() const { return period_ns_; }
+  // The scheduled time of the current tick (CLOCK_MONOTONIC).
+  std::int64_t tick_ns() const { return next_ns_ - period_ns_; }
+
+ private:
+  std::int64_t period_ns_;
+  std::int64_t next_ns_;
+};
+
+// SIGINT/SIGTERM set a flag the loops poll; the handler does nothing else.
+void install_stop_signals();
+bool stop_requested();
+int stop_signal();  // the signal received, 0 if none
+
+}  // namespace ffteleop::rt

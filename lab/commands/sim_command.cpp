@@ -1,0 +1,221 @@
+#include "lab/commands/sim_command.hpp"
+
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <vector>
+
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/core/control/controller.hpp"
+#include "common/core/metrics/claims.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "lab/report/figures.hpp"
+#include "lab/report/html_report.hpp"
+#include "lab/live/link_impairments.hpp"
+#include "lab/analysis/metrics_json.hpp"
+#include "lab/report/report.hpp"
+#include "lab/analysis/trace_csv.hpp"
+
+namespace ffteleop {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr ControllerKind kAllControllers[] = {
+    ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning};
+
+std::vector<ControllerKind> parse_controllers(const std::string& name) {
+  if (name == "all") return {std::begin(kAllControllers), std::end(kAllControllers)};
+  if (auto kind = parse_controller_name(name)) return {*kind};
+  throw po::error("--controller " + name + ": expected direct, backstepping, tuning or all");
+}
+
+// With several controllers, FILE.csv becomes FILE-<controller>.csv.
+std::string trace_path_for(const std::string& path, ControllerKind kind, bool several) {
+  if (!several || path.empty()) return path;  // no --trace: no file (not "-<controller>")
+  const fs::path p(path);
+  return (p.parent_path() /
+          (p.stem().string() + "-" + std::string(controller_name(kind)) + p.extension().string()))
+      .string();
+}
+
+SimulationResult simulate(const Scenario& scenario, ControllerKind kind,
+                          const std::string& trace_path,
+                          const std::optional<LinkImpairments>& link) {
+  Simulator simulator(scenario, kind, offline_links(scenario, link));
+  if (trace_path.empty()) return simulator.run();
+  TraceCsvWriter trace(trace_path);
+  SimulationResult result = simulator.run(&trace);
+  trace.close();
+  return result;
+}
+
+void print_human(const Scenario& scenario, const SimulationResult& r) {
+  const Metrics& m = r.metrics;
+  auto show = [](const std::optional<double>& v, double scale) {
+    static char buf[8][32];
+    static int slot = 0;
+    char* out = buf[slot++ % 8];
+    if (v) {
+      std::snprintf(out, 32, "%.4g", *v * scale);
+    } else {
+      std::snprintf(out, 32, "—");
+    }
+    return out;
+  };
+  std::printf(
+      "%-13s rise %s s | overshoot %s mm/s | impact %s mN | settle %s s (20%%: %s s) | TV %s mN "
+      "| max|Fc'| %s mN/s%s  [%s]\n",
+      std::string(controller_name(r.controller)).c_str(), show(m.rise_time_s, 1),
+      show(m.puncture_overshoot_mps, 1e3), show(m.impact_force_n, 1e3),
+      show(m.collision_settling_s, 1), show(m.collision_settling_20_s, 1),
+      show(m.control_tv_n, 1e3), show(m.max_abs_fc_dot_nps, 1e3),
+      m.finite ? "" : "  DIVERGED (non-finite state)", scenario.name.c_str());
+}
+
+// Runs A, B and C for one configuration into dir/<label>/ with traces and figures.
+ConfigurationResult run_configuration(const std::string& report_dir, std::string label,
+                                      std::string rationale, const Scenario& scenario,
+                                      const Scenario& literal,
+                                      const std::optional<LinkImpairments>& link) {
+  ConfigurationResult c;
+  c.label = std::move(label);
+  c.rationale = std::move(rationale);
+  c.scenario = scenario;
+  c.changes = scenario_differences(literal, scenario);
+  c.figure_dir = c.label;
+  const fs::path dir = fs::path(report_dir) / c.label;
+  fs::create_directories(dir);
+  std::vector<LabeledTrace> traces;
+  for (ControllerKind kind : kAllControllers) {
+    const std::string name(controller_name(kind));
+    const std::string trace = (dir / ("trace-" + name + ".csv")).string();
+    const SimulationResult r = simulate(scenario, kind, trace, link);
+    print_human(scenario, r);
+    (kind == ControllerKind::kDirect         ? c.metrics.direct
+     : kind == ControllerKind::kBackstepping ? c.metrics.backstepping
+                                             : c.metrics.tuning) = r.metrics;
+    traces.push_back({name, trace});
+  }
+  for (const std::string& file : plot_figures(dir.string(), traces, scenario, c.label)) {
+    c.figures.push_back(fs::path(file).filename().string());
+  }
+  return c;
+}
+
+}  // namespace
+
+int run_sim_command(int argc, char** argv) {
+  ScenarioOptions scenario_options;
+  std::string controller = "all";
+  std::string trace_path;
+  std::string plot_dir;
+  std::string report_dir;
+  bool json = false;
+  std::string netem_forward, netem_backward;
+
+  po::options_description options(
+      "Usage: ffteleop sim [options]\n\n"
+      "Runs the paper scenario offline in virtual time (lockstep, deterministic): the same\n"
+      "operator, channels, controllers and plant as the live executables.\n\nOptions");
+  options.add_options()("help,h", "show this help")(
+      "controller", po::value(&controller)->default_value(controller),
+      "direct | backstepping | tuning | all")(
+      "trace", po::value(&trace_path),
+      "write the slave trajectory as CSV (several controllers: FILE-<controller>.csv)")(
+      "json", po::bool_switch(&json), "print one JSON metrics object per controller")(
+      "plot", po::value(&plot_dir), "write paper-style figures (PNG) into DIR")(
+      "report", po::value(&report_dir),
+      "write DIR/report.md: claim table, metrics and figures for the configured scenario "
+      "and paper-calibrated (runs all three controllers)")(
+      "netem-forward", po::value(&netem_forward),
+      "master -> slave through the netem engine with this spec or schedule (docs/interfaces.md), "
+      "e.g. 'delay 100ms 10ms distribution normal loss 5%'; the other direction, if not "
+      "given, gets 'delay <its link delay>'")("netem-backward", po::value(&netem_backward),
+                                              "slave -> master, the same way");
+  scenario_options.add_to(options);
+
+  po::variables_map vm;
+  po::store(po::command_line_parser(argc, argv).options(options).run(), vm);
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return 0;
+  }
+  po::notify(vm);
+
+  const Scenario scenario = scenario_options.resolve();
+  if (scenario_options.print_config) {
+    std::cout << to_text(scenario);
+    return 0;
+  }
+  const std::vector<ControllerKind> controllers = parse_controllers(controller);
+  std::optional<LinkImpairments> link;
+  if (vm.count("netem-forward") || vm.count("netem-backward")) {
+    link = link_impairments(
+        scenario, vm.count("netem-forward") ? std::optional(netem_forward) : std::nullopt,
+        vm.count("netem-backward") ? std::optional(netem_backward) : std::nullopt);
+  }
+
+  if (!report_dir.empty()) {
+    if (controllers.size() != 3) {
+      throw po::error("--report compares all three controllers: use --controller all");
+    }
+    const Scenario literal = preset_scenario("paper");
+    std::vector<ConfigurationResult> configurations;
+    configurations.push_back(run_configuration(
+        report_dir, scenario.name,
+        scenario.name == "paper"
+            ? "The paper's parameters as stated, in SI units, with docs/model.md §7's decisions."
+            : "The scenario as configured on the command line.",
+        scenario, literal, link));
+    if (scenario.name != "paper-calibrated") {
+      configurations.push_back(run_configuration(
+          report_dir, "paper-calibrated",
+          "docs/model.md §7's calibrated configuration: learning rates βε = βα raised 10⁵-fold "
+          "(1e4), all else literal, so that the networks adapt within the run and act as a "
+          "fast high-gain compensator. It is the closest picture a ≈340-run search found; it "
+          "is *not* the paper's stated parameters.",
+          preset_scenario("paper-calibrated"), literal, link));
+    }
+    write_report(report_dir, configurations, lab_command_line(argc, argv));
+    const std::string html = write_html_report((fs::path(report_dir) / "report.md").string());
+    std::cout << "\n"
+              << claim_table_markdown(configurations) << "\nreport: " << report_dir
+              << "/report.md\nreport: " << html << "\n";
+    return 0;
+  }
+
+  std::vector<LabeledTrace> traces;
+  std::string plot_trace_dir;
+  if (!plot_dir.empty()) {
+    fs::create_directories(plot_dir);
+    plot_trace_dir = plot_dir;
+  }
+  for (ControllerKind kind : controllers) {
+    std::string path = trace_path_for(trace_path, kind, controllers.size() > 1);
+    if (path.empty() && !plot_trace_dir.empty()) {
+      path = (fs::path(plot_trace_dir) / ("trace-" + std::string(controller_name(kind)) + ".csv"))
+                 .string();
+    }
+    const SimulationResult r = simulate(scenario, kind, path, link);
+    if (json) {
+      std::cout << metrics_to_json(kind, scenario.name, r.metrics) << "\n";
+    } else {
+      print_human(scenario, r);
+    }
+    if (!path.empty()) traces.push_back({std::string(controller_name(kind)), path});
+  }
+  if (!plot_dir.empty()) {
+    for (const std::string& file : plot_figures(plot_dir, traces, scenario, scenario.name)) {
+      if (!json) std::cout << "figure: " << file << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace ffteleop

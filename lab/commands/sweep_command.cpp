@@ -1,0 +1,340 @@
+#include "lab/commands/sweep_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "common/edge/record/recording_reader.hpp"
+#include "common/edge/rt/realtime.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "ffteleop/version.hpp"
+#include "lab/sweep/experiment.hpp"
+#include "lab/live/live_run.hpp"
+#include "lab/sweep/progress.hpp"
+#include "lab/analysis/recording_analysis.hpp"
+#include "lab/report/report.hpp"
+#include "lab/report/sweep_report.hpp"
+#include "lab/sweep/sweep_results.hpp"
+
+namespace ffteleop {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+SweepOutcome run_offline(const SweepPoint& p, double divergence_speed_mps) {
+  const Clock::time_point start = Clock::now();
+  Simulator simulator(p.scenario, p.controller, offline_links(p.scenario, p.link));
+  SweepOutcome o;
+  o.metrics = simulator.run().metrics;
+  o.diverged = is_diverged(o.metrics, divergence_speed_mps);
+  o.wall_time_s = seconds_since(start);
+  return o;
+}
+
+// Redraws a bar on a terminal; prints a line per 10 % (or per minute) otherwise.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(std::size_t total, std::size_t skipped)
+      : tty_(isatty(STDERR_FILENO) == 1), start_(Clock::now()) {
+    p_.total = total;
+    p_.done = p_.skipped = skipped;
+  }
+
+  void finished_one() { ++p_.done; }
+
+  void show(bool force = false) {
+    p_.elapsed_s = seconds_since(start_);
+    if (tty_) {
+      if (!force && p_.elapsed_s - last_s_ < 0.2) return;
+      std::cerr << "\r" << progress_bar(p_, 30) << "\x1b[K" << std::flush;
+    } else {
+      const std::size_t tenth = p_.total == 0 ? 10 : 10 * p_.done / p_.total;
+      if (p_.done == last_done_ ||
+          (!force && tenth == last_tenth_ && p_.elapsed_s - last_s_ < 60)) {
+        return;
+      }
+      last_tenth_ = tenth;
+      last_done_ = p_.done;
+      std::cerr << progress_line("sweep", p_) << std::endl;
+    }
+    last_s_ = p_.elapsed_s;
+  }
+
+  void end() {
+    show(true);
+    if (tty_) std::cerr << "\n";
+  }
+
+  double elapsed_s() const { return seconds_since(start_); }
+
+ private:
+  bool tty_;
+  Clock::time_point start_;
+  Progress p_;
+  double last_s_ = -1.0;
+  std::size_t last_tenth_ = static_cast<std::size_t>(-1);
+  std::size_t last_done_ = static_cast<std::size_t>(-1);
+};
+
+struct Done {
+  const SweepPoint* point;
+  SweepOutcome outcome;
+};
+
+// Offline: `jobs` threads take the pending points in order; this thread
+// stores each result as it comes and draws the progress. Returns false if
+// interrupted (SIGINT/SIGTERM): running points finish and are stored.
+bool run_offline_points(const std::vector<const SweepPoint*>& pending, const Experiment& e,
+                        const SweepTable& table, SweepStore& store, ProgressPrinter& progress,
+                        unsigned jobs) {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<Done> done;
+  std::exception_ptr failure;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  unsigned running = jobs;
+  std::vector<std::thread> workers;
+  for (unsigned w = 0; w < jobs; ++w) {
+    workers.emplace_back([&] {
+      for (;;) {
+        if (stop.load() || rt::stop_requested()) break;
+        const std::size_t i = next.fetch_add(1);
+        if (i >= pending.size()) break;
+        try {
+          SweepOutcome outcome = run_offline(*pending[i], e.divergence_speed_mps);
+          const std::lock_guard lock(mutex);
+          done.push_back({pending[i], std::move(outcome)});
+        } catch (...) {
+          const std::lock_guard lock(mutex);
+          if (!failure) failure = std::current_exception();
+          stop = true;
+        }
+        cv.notify_one();
+      }
+      const std::lock_guard lock(mutex);
+      --running;
+      cv.notify_one();
+    });
+  }
+  std::exception_ptr store_failure;
+  for (;;) {
+    std::deque<Done> batch;
+    bool all_stopped;
+    {
+      std::unique_lock lock(mutex);
+      cv.wait_for(lock, std::chrono::milliseconds(200),
+                  [&] { return !done.empty() || running == 0; });
+      batch.swap(done);
+      all_stopped = running == 0;
+    }
+    for (const Done& d : batch) {
+      if (store_failure) break;
+      try {
+        store.append(*d.point, table.csv_row(*d.point, d.outcome),
+                     table.json_row(*d.point, d.outcome));
+      } catch (...) {
+        store_failure = std::current_exception();
+        stop = true;
+      }
+      progress.finished_one();
+    }
+    progress.show();
+    if (all_stopped) break;
+  }
+  for (std::thread& t : workers) t.join();
+  if (failure) std::rethrow_exception(failure);
+  if (store_failure) std::rethrow_exception(store_failure);
+  return next.load() >= pending.size() && !rt::stop_requested();
+}
+
+SweepOutcome analyze_live(const LiveRun& run, double divergence_speed_mps, double wall_time_s) {
+  const Recording master = read_recording(run.master_recording);
+  const Recording slave = read_recording(run.slave_recording);
+  const RunAnalysis a = analyze_run({&master, &slave});
+  for (const std::string& w : a.warnings) std::cerr << "ffteleop sweep: warning: " << w << "\n";
+  if (!a.metrics) throw std::runtime_error(run.slave_recording + ": no slave trajectory");
+  SweepOutcome o;
+  o.metrics = *a.metrics;
+  o.diverged = is_diverged(o.metrics, divergence_speed_mps);
+  o.wall_time_s = wall_time_s;
+  if (a.forward_delay && a.forward_delay->count > 0)
+    o.forward_delay_p50_ms = a.forward_delay->p50_ms;
+  if (a.backward_delay && a.backward_delay->count > 0) {
+    o.backward_delay_p50_ms = a.backward_delay->p50_ms;
+  }
+  if (a.round_trip && a.round_trip->count > 0) o.round_trip_p50_ms = a.round_trip->p50_ms;
+  if (a.slave_side) o.safe_hold_s = a.slave_side->safe_hold_s;
+  return o;
+}
+
+// Live: one point after another through master, netem and slave processes.
+bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experiment& e,
+                     const SweepTable& table, SweepStore& store, ProgressPrinter& progress,
+                     const std::string& out_dir, const LiveSettings& base) {
+  ProcessGroup group;
+  for (const SweepPoint* p : pending) {
+    LiveSettings settings = base;
+    settings.link = p->link ? *p->link : link_impairments(p->scenario, std::nullopt, std::nullopt);
+    std::string folder = std::to_string(p->index) + "-" + p->key;
+    for (char& c : folder) {
+      if (c == '|' || c == '=' || c == '/') c = '_';
+    }
+    const Clock::time_point start = Clock::now();
+    LiveRun run;
+    try {
+      run = run_live(settings, p->scenario, p->controller,
+                     (fs::path(out_dir) / "live" / folder).string(), group);
+    } catch (const std::exception&) {
+      if (group.interrupted()) return false;
+      throw;
+    }
+    const SweepOutcome outcome = analyze_live(run, e.divergence_speed_mps, seconds_since(start));
+    store.append(*p, table.csv_row(*p, outcome), table.json_row(*p, outcome));
+    progress.finished_one();
+    progress.show(true);
+  }
+  return true;
+}
+
+}  // namespace
+
+int run_sweep_command(int argc, char** argv) {
+  std::string file, out_dir;
+  unsigned jobs = std::max(1U, std::thread::hardware_concurrency());
+  bool live = false, restart = false, list = false;
+  LiveSettings live_settings;
+  po::options_description options(
+      "Usage: ffteleop sweep EXPERIMENT_FILE [options]\n\n"
+      "Runs every point of an experiment (idl/experiment.proto, examples in\n"
+      "deploy/experiments/): each combination of its axes' values with each controller.\n"
+      "Offline (default) the points run in virtual time on all cores, each deterministic;\n"
+      "--live runs them one after another through ffteleop-master, -netem and -slave.\n"
+      "Writes OUT/results.csv and OUT/results.jsonl (one row per point: every metric and\n"
+      "parameter), OUT/figures/ (each metric against each axis, one line per controller,\n"
+      "the stability boundary marked) and OUT/report.md. A rerun skips the points already\n"
+      "in OUT whose configuration is unchanged, so an interrupted sweep resumes.\n\nOptions");
+  options.add_options()("help,h", "show this help")(
+      "out", po::value(&out_dir), "output directory (default out/sweeps/<experiment name>)")(
+      "jobs,j", po::value(&jobs)->default_value(jobs), "offline: points run in parallel")(
+      "live", po::bool_switch(&live), "run the points live (real processes, real time)")(
+      "rt", po::bool_switch(&live_settings.rt), "--live: pass --rt to master, netem and slave")(
+      "domain", po::value(&live_settings.domain_id)->default_value(0),
+      "--live: DDS domain of the master side (the slave side is DOMAIN + 1)")(
+      "restart", po::bool_switch(&restart), "discard the results already in OUT")(
+      "list", po::bool_switch(&list), "print the points and exit")(
+      "no-plot", "skip the figures (and the report's figures)");
+  po::options_description hidden;
+  hidden.add_options()("experiment", po::value(&file));
+  po::options_description all;
+  all.add(options).add(hidden);
+  po::positional_options_description positional;
+  positional.add("experiment", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return 0;
+  }
+  po::notify(vm);
+  if (file.empty()) throw po::error("no experiment file given (try 'ffteleop sweep --help')");
+  if (jobs == 0 || jobs > 1024) throw po::error("--jobs must be in [1, 1024]");
+  if (!live && (live_settings.rt || vm["domain"].as<int>() != 0)) {
+    throw po::error("--rt and --domain apply to --live sweeps only");
+  }
+
+  const Experiment experiment = load_experiment(file);
+  const std::vector<SweepPoint>& points = experiment.points;
+  if (list) {
+    for (const SweepPoint& p : points) {
+      std::cout << p.index << " " << p.key << "  "
+                << (p.link ? "forward '" + p.link->forward.text + "' backward '" +
+                                 p.link->backward.text + "'"
+                           : "constant delays")
+                << "\n";
+    }
+    return 0;
+  }
+  if (out_dir.empty()) out_dir = (fs::path("out/sweeps") / experiment.name).string();
+  fs::create_directories(out_dir);
+  if (restart) {
+    fs::remove(fs::path(out_dir) / "results.csv");
+    fs::remove(fs::path(out_dir) / "results.jsonl");
+  }
+  fs::copy_file(file, fs::path(out_dir) / "experiment.pbtxt", fs::copy_options::overwrite_existing);
+
+  const SweepTable table(experiment);
+  SweepStore store(out_dir, table.csv_header(), points);
+  std::vector<const SweepPoint*> pending;
+  for (const SweepPoint& p : points) {
+    if (!store.finished(p)) pending.push_back(&p);
+  }
+  std::cerr << "ffteleop sweep: " << experiment.name << ": " << points.size() << " points ("
+            << points.size() / experiment.controllers.size() << " combinations x "
+            << experiment.controllers.size() << " controllers), "
+            << (points.size() - pending.size()) << " already done";
+  if (store.rows_discarded() > 0) {
+    std::cerr << ", " << store.rows_discarded() << " stale rows dropped";
+  }
+  std::cerr << "; running " << pending.size() << (live ? " live" : " offline");
+  if (!live) std::cerr << " on " << jobs << " threads";
+  std::cerr << " -> " << out_dir << std::endl;
+
+  if (!live) rt::install_stop_signals();  // live: the ProcessGroup takes SIGINT/SIGTERM
+  ProgressPrinter progress(points.size(), points.size() - pending.size());
+  progress.show(true);
+  const bool complete =
+      live ? run_live_points(pending, experiment, table, store, progress, out_dir, live_settings)
+           : run_offline_points(pending, experiment, table, store, progress,
+                                std::min<unsigned>(jobs, std::max<std::size_t>(pending.size(), 1)));
+  progress.end();
+  const std::size_t stored = store.finalize();
+  const double elapsed_s = progress.elapsed_s();
+  if (!complete) {
+    std::cerr << "ffteleop sweep: interrupted: " << stored << " of " << points.size()
+              << " points are stored in " << store.csv_path()
+              << "; run the same command again to resume" << std::endl;
+    return 130;
+  }
+  if (!pending.empty()) {
+    std::cerr << "ffteleop sweep: ran " << pending.size() << " points in "
+              << format_duration(elapsed_s) << " ("
+              << static_cast<long>(pending.size() / std::max(elapsed_s, 1e-9) * 60.0)
+              << " runs per minute)" << std::endl;
+  }
+
+  SweepReportInput input;
+  input.dir = out_dir;
+  input.experiment = &experiment;
+  input.mode = live ? "live" : "offline";
+  input.command_line = lab_command_line(argc, argv);
+  input.plot = vm.count("no-plot") == 0;
+  const SweepReport report = write_sweep_report(input);
+  std::cout << "results: " << store.csv_path() << "\n"
+            << "results: " << store.jsonl_path() << "\n";
+  for (const std::string& f : report.figures) std::cout << "figure: " << f << "\n";
+  if (!report.boundaries.empty()) std::cout << "\n" << report.boundaries << "\n";
+  std::cout << "report: " << report.path << "\n";
+  return 0;
+}
+
+}  // namespace ffteleop

@@ -1,0 +1,409 @@
+#include "lab/sweep/experiment.hpp"
+
+#include <google/protobuf/text_format.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "common/edge/config/scenario_io.hpp"
+#include "common/edge/config/scenario_proto.hpp"
+#include "ffteleop/version.hpp"
+#include "idl/experiment.pb.h"
+
+namespace ffteleop {
+
+namespace pb = google::protobuf;
+
+namespace {
+
+constexpr std::size_t kMaxAxisValues = 10'000;
+
+// Column names of the results that an axis must not shadow.
+const std::set<std::string>& reserved_names() {
+  static const std::set<std::string> names = {"index",    "key",     "digest",   "controller",
+                                              "diverged", "forward", "backward", "scenario"};
+  return names;
+}
+
+// Where a file set a field: "path:line:column", or "path" if unknown.
+class FileLocations {
+ public:
+  explicit FileLocations(std::string path) : path_(std::move(path)) {}
+
+  pb::TextFormat::ParseInfoTree* tree() { return &tree_; }
+
+  // `chain`: (field name, index or -1) from the top message down.
+  std::string at(const std::vector<std::pair<const char*, int>>& chain) const {
+    const pb::Descriptor* type = config::Experiment::descriptor();
+    const pb::TextFormat::ParseInfoTree* node = &tree_;
+    pb::TextFormat::ParseLocation location;
+    for (std::size_t i = 0; i < chain.size() && node != nullptr && type != nullptr; ++i) {
+      const pb::FieldDescriptor* field = type->FindFieldByName(chain[i].first);
+      if (field == nullptr) break;
+      const pb::TextFormat::ParseLocation here = node->GetLocation(field, chain[i].second);
+      if (here.line >= 0) location = here;
+      node = node->GetTreeForNested(field, chain[i].second);
+      type = field->message_type();
+    }
+    if (location.line < 0) return path_;
+    return path_ + ":" + std::to_string(location.line + 1) + ":" +
+           std::to_string(location.column + 1);
+  }
+
+  const pb::TextFormat::ParseInfoTree* nested(const char* name) const {
+    const pb::FieldDescriptor* field = config::Experiment::descriptor()->FindFieldByName(name);
+    return tree_.GetTreeForNested(field, -1);
+  }
+
+ private:
+  std::string path_;
+  pb::TextFormat::ParseInfoTree tree_;
+};
+
+[[noreturn]] void fail(const std::string& where, const std::string& message) {
+  throw ConfigError(where + ": " + message);
+}
+
+bool is_axis_name(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name[0] < 'a' || name[0] > 'z') return false;
+  for (const char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  }
+  return true;
+}
+
+bool is_experiment_name(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name == "." || name == "..") return false;
+  for (const char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+          c == '_' || c == '.')) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<double> range_values(const config::Range& range, const std::string& where) {
+  if (!range.has_from() || !range.has_to() || !range.has_step()) {
+    fail(where, "range needs from, to and step");
+  }
+  const double from = range.from(), to = range.to(), step = range.step();
+  if (!std::isfinite(from) || !std::isfinite(to) || !std::isfinite(step)) {
+    fail(where, "range from/to/step must be finite");
+  }
+  if (to < from) {
+    fail(where, "range to = " + format_axis_value(to) + ": must be >= from (" +
+                    format_axis_value(from) + ")");
+  }
+  if (step <= 0) fail(where, "range step = " + format_axis_value(step) + ": must be > 0");
+  const double count = std::floor((to - from) / step + 1e-6) + 1;
+  if (count > static_cast<double>(kMaxAxisValues)) {
+    fail(where, "range gives " + format_axis_value(count) + " values: at most " +
+                    std::to_string(kMaxAxisValues));
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
+    // from + i·step, not a running sum: 0.1 + 0.1 + 0.1 drifts.
+    double v = from + static_cast<double>(i) * step;
+    if (std::abs(v) < step * 1e-9) v = 0.0;  // no "-0" or 1e-17 in the results
+    values.push_back(std::min(v, to));
+  }
+  return values;
+}
+
+// Placeholder names in a spec template; throws on an unmatched brace.
+std::vector<std::string> placeholders(const std::string& text, const std::string& where) {
+  std::vector<std::string> names;
+  std::size_t pos = 0;
+  while ((pos = text.find_first_of("{}", pos)) != std::string::npos) {
+    if (text[pos] == '}') fail(where, "'}' at column " + std::to_string(pos + 1) + " without '{'");
+    const std::size_t end = text.find('}', pos);
+    if (end == std::string::npos) {
+      fail(where, "'{' at column " + std::to_string(pos + 1) + " is not closed");
+    }
+    names.push_back(text.substr(pos + 1, end - pos - 1));
+    pos = end + 1;
+  }
+  return names;
+}
+
+std::uint64_t fnv1a(std::uint64_t hash, const std::string& text) {
+  for (const char c : text) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 1099511628211ULL;
+  }
+  return hash ^ 0xff;  // separates "ab"+"c" from "a"+"bc"
+}
+
+std::string strip_source(const std::string& message, const std::string& source) {
+  const std::string prefix = source + ": ";
+  return message.starts_with(prefix) ? message.substr(prefix.size()) : message;
+}
+
+}  // namespace
+
+std::string format_axis_value(double value) {
+  char buf[400];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed);
+  if (result.ec != std::errc()) return std::to_string(value);
+  std::string text(buf, result.ptr);
+  if (text == "-0") text = "0";
+  return text;
+}
+
+std::string substitute_axes(const std::string& text, const std::vector<SweepAxis>& axes,
+                            const std::vector<double>& values, const std::string& where) {
+  std::string out;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t open = text.find('{', pos);
+    if (open == std::string::npos) break;
+    const std::size_t close = text.find('}', open);
+    if (close == std::string::npos) {
+      fail(where, "'{' at column " + std::to_string(open + 1) + " is not closed");
+    }
+    const std::string name = text.substr(open + 1, close - open - 1);
+    std::size_t i = 0;
+    while (i < axes.size() && axes[i].name != name) ++i;
+    if (i == axes.size()) fail(where, "{" + name + "}: no axis of that name");
+    out += text.substr(pos, open - pos) + format_axis_value(values[i]);
+    pos = close + 1;
+  }
+  return out + text.substr(pos);
+}
+
+Experiment load_experiment(const std::string& path, std::size_t max_points) {
+  config::Experiment proto;
+  FileLocations where(path);
+  read_text_format_file(path, proto, where.tree());
+
+  Experiment e;
+  e.path = path;
+  e.name = proto.has_name() ? proto.name() : std::filesystem::path(path).stem().string();
+  if (!is_experiment_name(e.name)) {
+    fail(where.at({{"name", -1}}),
+         "name = \"" + e.name + "\": letters, digits, '-', '_' and '.' only, 1 to 64 of them");
+  }
+
+  e.preset = proto.has_preset() ? proto.preset() : "paper";
+  Scenario base;
+  try {
+    base = preset_scenario(e.preset);
+  } catch (const ConfigError& error) {
+    fail(where.at({{"preset", -1}}), strip_source(error.what(), "preset"));
+  }
+  e.scenario = merge_scenario(proto.scenario(), base, path, where.nested("scenario"));
+
+  for (int i = 0; i < proto.controllers_size(); ++i) {
+    const std::string& name = proto.controllers(i);
+    const auto kind = parse_controller_name(name);
+    if (!kind) {
+      fail(where.at({{"controllers", i}}),
+           "controllers = \"" + name + "\": expected direct, backstepping or tuning");
+    }
+    for (ControllerKind seen : e.controllers) {
+      if (seen == *kind) {
+        fail(where.at({{"controllers", i}}), "controllers = \"" + name + "\": given twice");
+      }
+    }
+    e.controllers.push_back(*kind);
+  }
+  if (e.controllers.empty()) {
+    e.controllers = {ControllerKind::kDirect, ControllerKind::kBackstepping,
+                     ControllerKind::kTuning};
+  }
+
+  std::set<std::string> targeted_fields;
+  std::size_t points = e.controllers.size();
+  for (int i = 0; i < proto.axis_size(); ++i) {
+    const config::Axis& a = proto.axis(i);
+    SweepAxis axis;
+    axis.where = where.at({{"axis", i}});
+    axis.name = a.name();
+    if (!is_axis_name(axis.name)) {
+      fail(where.at({{"axis", i}, {"name", -1}}),
+           "axis name = \"" + axis.name +
+               "\": a lower-case letter, then lower-case letters, digits and '_' (at most 64)");
+    }
+    if (reserved_names().count(axis.name) != 0) {
+      fail(where.at({{"axis", i}, {"name", -1}}),
+           "axis name = \"" + axis.name + "\": reserved for a result column");
+    }
+    for (const SweepAxis& other : e.axes) {
+      if (other.name == axis.name) {
+        fail(where.at({{"axis", i}, {"name", -1}}),
+             "axis name = \"" + axis.name + "\": given twice");
+      }
+    }
+    for (int j = 0; j < a.set_size(); ++j) {
+      const config::Target& t = a.set(j);
+      const std::string at = where.at({{"axis", i}, {"set", j}});
+      const auto chain = find_field_path(t.field());
+      if (chain.empty()) {
+        fail(at,
+             "axis " + axis.name + " set field = \"" + t.field() + "\": no such scenario field");
+      }
+      const auto type = chain.back()->cpp_type();
+      if (type != pb::FieldDescriptor::CPPTYPE_DOUBLE &&
+          type != pb::FieldDescriptor::CPPTYPE_FLOAT &&
+          type != pb::FieldDescriptor::CPPTYPE_INT32 &&
+          type != pb::FieldDescriptor::CPPTYPE_INT64) {
+        fail(at, "axis " + axis.name + " set field = \"" + t.field() + "\": not a number field");
+      }
+      if (!targeted_fields.insert(t.field()).second) {
+        fail(at, "axis " + axis.name + " set field = \"" + t.field() +
+                     "\": already set by another axis or target");
+      }
+      const double scale = t.has_scale() ? t.scale() : 1.0;
+      if (!std::isfinite(scale) || scale == 0.0) {
+        fail(at, "axis " + axis.name + " set scale = " + format_axis_value(scale) +
+                     ": must be finite and non-zero");
+      }
+      axis.targets.push_back({t.field(), scale});
+    }
+    if (a.values_size() > 0 && a.has_range()) {
+      fail(axis.where, "axis " + axis.name + ": give values or range, not both");
+    }
+    if (a.has_range()) {
+      axis.values = range_values(a.range(), where.at({{"axis", i}, {"range", -1}}));
+    } else {
+      for (int j = 0; j < a.values_size(); ++j) {
+        if (!std::isfinite(a.values(j))) {
+          fail(where.at({{"axis", i}, {"values", j}}),
+               "axis " + axis.name + " values: must be finite");
+        }
+        axis.values.push_back(a.values(j));
+      }
+      if (axis.values.empty()) fail(axis.where, "axis " + axis.name + ": no values and no range");
+      if (axis.values.size() > kMaxAxisValues) {
+        fail(axis.where,
+             "axis " + axis.name + ": at most " + std::to_string(kMaxAxisValues) + " values");
+      }
+    }
+    points *= axis.values.size();
+    if (points > max_points) {
+      fail(axis.where, "the sweep would have more than " + std::to_string(max_points) + " points");
+    }
+    e.axes.push_back(std::move(axis));
+  }
+
+  std::set<std::string> used;
+  if (proto.has_forward()) {
+    e.forward = proto.forward();
+    e.forward_where = where.at({{"forward", -1}});
+  }
+  if (proto.has_backward()) {
+    e.backward = proto.backward();
+    e.backward_where = where.at({{"backward", -1}});
+  }
+  for (const auto& [spec, at] :
+       {std::pair{e.forward, e.forward_where}, std::pair{e.backward, e.backward_where}}) {
+    if (!spec) continue;
+    for (const std::string& name : placeholders(*spec, at)) {
+      bool known = false;
+      for (const SweepAxis& axis : e.axes) known = known || axis.name == name;
+      if (!known) fail(at, "{" + name + "}: no axis of that name");
+      used.insert(name);
+    }
+  }
+  for (const SweepAxis& axis : e.axes) {
+    if (axis.targets.empty() && used.count(axis.name) == 0) {
+      fail(axis.where, "axis " + axis.name + " changes nothing: give it `set` targets or use {" +
+                           axis.name + "} in forward or backward");
+    }
+  }
+
+  const double v_des = std::abs(e.scenario.operator_model.desired_velocity_mps);
+  e.divergence_speed_mps = v_des > 0 ? 10.0 * v_des : 0.01;
+  if (proto.has_divergence_speed_mps()) {
+    e.divergence_speed_mps = proto.divergence_speed_mps();
+    if (!std::isfinite(e.divergence_speed_mps) || e.divergence_speed_mps <= 0) {
+      fail(where.at({{"divergence_speed_mps", -1}}),
+           "divergence_speed_mps = " + format_axis_value(e.divergence_speed_mps) + ": must be > 0");
+    }
+  }
+  // Every point resolves, or the file is refused now rather than mid-sweep.
+  e.points = expand_points(e);
+  return e;
+}
+
+std::vector<SweepPoint> expand_points(const Experiment& e) {
+  std::vector<SweepPoint> points;
+  std::vector<std::size_t> at(e.axes.size(), 0);  // odometer over the axes
+  for (;;) {
+    std::vector<double> values;
+    std::string description;
+    std::vector<std::string> assignments;
+    for (std::size_t i = 0; i < e.axes.size(); ++i) {
+      const SweepAxis& axis = e.axes[i];
+      values.push_back(axis.values[at[i]]);
+      description += "|" + axis.name + "=" + format_axis_value(values.back());
+      for (const AxisTarget& t : axis.targets) {
+        assignments.push_back(t.field + "=" + format_axis_value(values.back() * t.scale));
+      }
+    }
+    auto where_axes = [&] {
+      return description.empty() ? std::string() : " at " + description.substr(1);
+    };
+    Scenario scenario = e.scenario;
+    try {
+      apply_overrides(scenario, assignments);
+    } catch (const ConfigError& error) {
+      // The problem names a field first: point at the axis that sets it.
+      const std::string message = strip_source(error.what(), "--set");
+      std::string where = e.path;
+      for (const SweepAxis& axis : e.axes) {
+        for (const AxisTarget& t : axis.targets) {
+          if (message.starts_with(t.field) && where == e.path) where = axis.where;
+        }
+      }
+      fail(where, "sweep point" + where_axes() + ": " + message);
+    }
+    std::optional<LinkImpairments> link;
+    if (e.forward || e.backward) {
+      std::optional<std::string> forward, backward;
+      if (e.forward) forward = substitute_axes(*e.forward, e.axes, values, e.forward_where);
+      if (e.backward) backward = substitute_axes(*e.backward, e.axes, values, e.backward_where);
+      try {
+        link = link_impairments(scenario, forward, backward);
+      } catch (const ConfigError& error) {
+        std::string message = error.what();
+        const bool forward_bad = message.starts_with("--netem-forward");
+        const std::string where = forward_bad ? e.forward_where : e.backward_where;
+        message = strip_source(strip_source(message, "--netem-forward"), "--netem-backward");
+        fail(where.empty() ? e.path : where, std::string(forward_bad ? "forward" : "backward") +
+                                                 " '" +
+                                                 (forward_bad ? forward : backward).value_or("") +
+                                                 "'" + where_axes() + ": " + message);
+      }
+    }
+    for (ControllerKind kind : e.controllers) {
+      SweepPoint p;
+      p.index = points.size();
+      p.controller = kind;
+      p.axis_values = values;
+      p.scenario = scenario;
+      p.link = link;
+      p.key = std::string(controller_name(kind)) + description;
+      std::uint64_t hash = 14695981039346656037ULL;
+      hash = fnv1a(hash, kVersion);
+      hash = fnv1a(hash, p.key);
+      hash = fnv1a(hash, to_text(scenario));
+      hash = fnv1a(hash, link ? link->forward.text : "-");
+      hash = fnv1a(hash, link ? link->backward.text : "-");
+      hash = fnv1a(hash, format_axis_value(e.divergence_speed_mps));
+      char digest[17];
+      std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+      p.digest = digest;
+      points.push_back(std::move(p));
+    }
+    std::size_t i = e.axes.size();
+    while (i > 0 && ++at[i - 1] == e.axes[i - 1].values.size()) at[--i] = 0;
+    if (i == 0) break;
+  }
+  return points;
+}
+
+}  // namespace ffteleop

@@ -1,0 +1,80 @@
+// Experiment files (idl/experiment.proto) and the sweep points they define.
+//
+// load_experiment() reads and checks a file; expand_points() turns it into
+// the runs, one per combination of axis values and controller, each with its
+// scenario and impairments resolved and validated, so that a bad value is
+// reported (file:line:column, axis, value) before anything runs.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/core/control/controller.hpp"
+#include "common/core/scenario/scenario.hpp"
+#include "lab/live/link_impairments.hpp"
+
+namespace ffteleop {
+
+struct AxisTarget {
+  std::string field;  // scenario path, e.g. "link.forward_delay_s"
+  double scale = 1.0;
+};
+
+struct SweepAxis {
+  std::string name;  // column name and {name} placeholder
+  std::vector<AxisTarget> targets;
+  std::vector<double> values;
+  std::string where;  // "file:line:column" of the axis, for errors
+};
+
+struct SweepPoint {
+  std::size_t index = 0;  // position in expand_points()' order
+  ControllerKind controller = ControllerKind::kTuning;
+  std::vector<double> axis_values;  // one per axis, in the experiment's order
+  Scenario scenario;
+  std::optional<LinkImpairments> link;  // nullopt: the scenario's constant delays
+  // Identifies the point across reruns: "tuning|round_trip_delay_s=0.2".
+  std::string key;
+  // 16 hex digits over everything that decides the run's result (the
+  // resolved scenario, the specs, the controller, the program version): a
+  // rerun reuses a finished point only when its digest is unchanged.
+  std::string digest;
+};
+
+struct Experiment {
+  std::string name;
+  std::string path;    // the file it was read from
+  std::string preset;  // "paper" or "paper-calibrated"
+  Scenario scenario;   // the preset with the file's changes
+  std::vector<ControllerKind> controllers;
+  std::optional<std::string> forward;  // spec templates ({axis} placeholders)
+  std::optional<std::string> backward;
+  std::string forward_where, backward_where;
+  std::vector<SweepAxis> axes;
+  double divergence_speed_mps = 0.01;
+  // expand_points() of the above, filled in by load_experiment(), which
+  // resolves every point to check the file.
+  std::vector<SweepPoint> points;
+};
+
+// Reads and checks `path`. Throws ConfigError "<path>:<line>:<column>: <field>
+// ...: <reason>" for syntax errors, unknown fields and bad values, and for a
+// sweep of more than `max_points` points (a million by default).
+Experiment load_experiment(const std::string& path, std::size_t max_points = 1'000'000);
+
+// Every point: axis combinations in order (the first axis slowest), each with
+// every controller. Throws ConfigError naming the axis, its value and the
+// field when a combination gives an invalid scenario or impairment spec.
+std::vector<SweepPoint> expand_points(const Experiment& experiment);
+
+// The shortest decimal that reads back as `value` ("0.2", "1000000", "-3.5").
+std::string format_axis_value(double value);
+
+// "{name}" in `text` replaced by the axis values; throws ConfigError (source
+// `where`) for a placeholder that names no axis.
+std::string substitute_axes(const std::string& text, const std::vector<SweepAxis>& axes,
+                            const std::vector<double>& values, const std::string& where);
+
+}  // namespace ffteleop
