@@ -5,16 +5,16 @@
 #include <exception>
 #include <iostream>
 
-#include "common/cli/program_options.hpp"
-#include "common/dds/endpoints.hpp"
-#include "common/live/event_monitor.hpp"
-#include "common/model/operator_model.hpp"
-#include "common/record/recording_writer.hpp"
-#include "common/rt/realtime.hpp"
-#include "common/rt/stream_id.hpp"
-#include "common/safety/sample_validator.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
+#include "common/edge/cli/program_options.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/live/event_monitor.hpp"
+#include "common/core/model/operator_model.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/edge/rt/realtime.hpp"
+#include "common/edge/rt/stream_id.hpp"
+#include "common/core/safety/sample_validator.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
 #include "master/master_options.hpp"
 
 namespace ffteleop {
@@ -40,7 +40,7 @@ int run(int argc, char** argv) {
   EventMonitor monitor(recording, "ffteleop-master");
 
   // Start the operator's clock only once the slave listens, or its first
-  // commands would be lost to discovery (which can take seconds, PLATFORM.md).
+  // commands would be lost to discovery (which can take seconds, docs/platform.md).
   if (!commands.wait_for_match(options.wait_for_slave) ||
       !states.wait_for_match(options.wait_for_slave)) {
     throw std::runtime_error("no slave matched on DDS domain " +

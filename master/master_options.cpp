@@ -1,7 +1,7 @@
 #include "master/master_options.hpp"
 
-#include "common/cli/scenario_options.hpp"
-#include "common/live/recording_header.hpp"
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/edge/live/recording_header.hpp"
 
 namespace ffteleop {
 

@@ -3,9 +3,9 @@
 
 #include <chrono>
 
-#include "common/cli/program_options.hpp"
-#include "common/record/recording.hpp"
-#include "common/scenario/scenario.hpp"
+#include "common/edge/cli/program_options.hpp"
+#include "common/edge/record/recording.hpp"
+#include "common/core/scenario/scenario.hpp"
 
 namespace ffteleop {
 

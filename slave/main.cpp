@@ -7,19 +7,19 @@
 #include <exception>
 #include <iostream>
 
-#include "common/cli/program_options.hpp"
-#include "common/cli/scenario_options.hpp"
-#include "common/control/controller_factory.hpp"
-#include "common/dds/endpoints.hpp"
-#include "common/live/event_monitor.hpp"
-#include "common/record/recording_writer.hpp"
-#include "common/rt/realtime.hpp"
-#include "common/rt/stream_id.hpp"
-#include "common/safety/safety_supervisor.hpp"
-#include "common/safety/sample_validator.hpp"
-#include "common/scenario/scenario_io.hpp"
-#include "common/sim/simulator.hpp"
-#include "common/sim/slave_system.hpp"
+#include "common/edge/cli/program_options.hpp"
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/core/control/controller_factory.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/live/event_monitor.hpp"
+#include "common/edge/record/recording_writer.hpp"
+#include "common/edge/rt/realtime.hpp"
+#include "common/edge/rt/stream_id.hpp"
+#include "common/core/safety/safety_supervisor.hpp"
+#include "common/core/safety/sample_validator.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "common/core/sim/slave_system.hpp"
 #include "slave/slave_options.hpp"
 
 namespace ffteleop {

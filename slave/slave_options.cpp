@@ -1,7 +1,7 @@
 #include "slave/slave_options.hpp"
 
-#include "common/live/recording_header.hpp"
-#include "common/sim/simulator.hpp"
+#include "common/edge/live/recording_header.hpp"
+#include "common/core/sim/simulator.hpp"
 
 namespace ffteleop {
 

@@ -1,11 +1,11 @@
 // ffteleop-slave's command line.
 #pragma once
 
-#include "common/cli/program_options.hpp"
-#include "common/cli/scenario_options.hpp"
-#include "common/control/controller.hpp"
-#include "common/record/recording.hpp"
-#include "common/scenario/scenario.hpp"
+#include "common/edge/cli/program_options.hpp"
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/core/control/controller.hpp"
+#include "common/edge/record/recording.hpp"
+#include "common/core/scenario/scenario.hpp"
 
 namespace ffteleop {
 

@@ -1,7 +1,7 @@
-// A Channel<Sample> (common/sim/channel.hpp) through the impairment engine, for
+// A Channel<Sample> (common/core/sim/channel.hpp) through the impairment engine, for
 // the offline simulator: each sent sample gets its fate from the engine, its
 // copies wait in a ReleaseQueue, and receive() acts as a DDS
-// KEEP_LAST 1 reader that acts on the newest seq (INTERFACES.md):
+// KEEP_LAST 1 reader that acts on the newest seq (docs/interfaces.md):
 //
 //  * of the copies released by `now`, only the one sent last (highest send
 //    index) is returned; the others are dropped as superseded, as the reader's
@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/sim/channel.hpp"
+#include "common/core/sim/channel.hpp"
 #include "netem/engine/impairment_engine.hpp"
 #include "netem/engine/release_queue.hpp"
 

@@ -6,8 +6,8 @@
 #include <cstddef>
 #include <memory>
 
-#include "common/model/samples.hpp"
-#include "common/sim/simulator.hpp"
+#include "common/core/model/samples.hpp"
+#include "common/core/sim/simulator.hpp"
 #include "netem/engine/netem_channel.hpp"
 #include "netem/engine/schedule.hpp"
 

@@ -33,11 +33,11 @@
 #include <optional>
 #include <thread>
 
-#include "common/cli/network_cli.hpp"
-#include "common/cli/program_options.hpp"
-#include "common/dds/endpoints.hpp"
-#include "common/rt/realtime.hpp"
-#include "common/scenario/scenario_io.hpp"
+#include "common/edge/cli/network_cli.hpp"
+#include "common/edge/cli/program_options.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/rt/realtime.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "netem/engine/netem_links.hpp"
 #include "netem/relay/relay_config.hpp"
 #include "netem/relay/relay_link.hpp"

@@ -1,6 +1,6 @@
 #include "netem/relay/relay_config.hpp"
 
-#include "common/scenario/scenario_io.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "idl/netem.pb.h"
 #include "netem/engine/spec_error.hpp"
 #include "netem/engine/trace_replay.hpp"
