@@ -49,6 +49,12 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${CLANG_FORMAT})
   set_tests_properties(clang_format PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+# The layout's contracts (docs/architecture.md): include floors, and every
+# cited document in the repository.
+add_test(NAME include_floors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/include_floors.sh)
+set_tests_properties(include_floors PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME doc_citations COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/doc_citations.sh)
+set_tests_properties(doc_citations PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core ffteleop_rt)
 
 
