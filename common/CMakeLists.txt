@@ -2,6 +2,9 @@
 add_library(ffteleop_core
   core/model/environment.cpp
   core/model/operator_model.cpp
+  core/model/operator_model_source.cpp
+  core/model/force_profile_source.cpp
+  core/model/external_device_source.cpp
   core/model/command_filter.cpp
   core/control/rbf_network.cpp
   core/control/direct_force.cpp

@@ -151,3 +151,5 @@ ffteleop_unit_test(network_options_test SOURCES unit/network_options_test.cpp LI
 ffteleop_unit_test(bad_files_test SOURCES unit/bad_files_test.cpp LIBS ffteleop_lab ffteleop_record)
 ffteleop_unit_test(network_warning_test SOURCES unit/network_warning_test.cpp LIBS ffteleop_cli)
 ffteleop_unit_test(event_monitor_test SOURCES unit/event_monitor_test.cpp LIBS ffteleop_live)
+# Operator sources: the model adapter, force profiles (spline, CSV), external devices.
+ffteleop_unit_test(operator_source_test SOURCES unit/operator_source_test.cpp LIBS ffteleop_core ffteleop_scenario_io)

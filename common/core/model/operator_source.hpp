@@ -1,8 +1,11 @@
 // Where the master's operator force comes from, behind one interface
-// (docs/architecture.md, "Operator sources"): the paper's operator model (the
-// default), a scripted or recorded force profile, or an external haptic device
-// whose driver publishes its force on DDS (the edge pushes those samples in).
-// Pure: the master's loop, or the offline simulator, calls it on its own time.
+// (docs/operator-sources.md; docs/architecture.md, "Operator sources"): the
+// paper's operator model (the default, OperatorModelSource), a scripted or
+// recorded force profile (ForceProfileSource), or an external haptic device
+// whose driver publishes its force on DDS (ExternalDeviceSource: the edge
+// pushes those samples in). Pure: the master's loop, or the offline
+// simulator, calls it on its own time; no implementation allocates in
+// output() or step().
 #pragma once
 
 #include "common/core/model/operator_model.hpp"
@@ -21,6 +24,7 @@ class OperatorSource {
   // once per tick, before step().
   virtual OperatorOutput output(double t_s, const OperatorPerception& seen) = 0;
   // Advances the source over [t_s, t_s + dt_s] with the perception held.
+  // Sources that are functions of time (a profile, a device) do nothing here.
   virtual void step(double t_s, const OperatorPerception& seen, double dt_s) = 0;
 };
 
