@@ -43,7 +43,8 @@ add_subdirectory(edge/dds)
 add_subdirectory(edge/record)
 
 # What the live programs share on top of the edges: event monitoring, headers.
-add_library(ffteleop_live edge/live/event_monitor.cpp edge/live/recording_header.cpp)
+add_library(ffteleop_live edge/live/event_monitor.cpp edge/live/recording_header.cpp
+  edge/live/notice_queue.cpp edge/live/loop_program.cpp)
 target_link_libraries(ffteleop_live
-  PUBLIC ffteleop_dds ffteleop_record ffteleop_scenario_io ffteleop_core
+  PUBLIC ffteleop_dds ffteleop_record ffteleop_scenario_io ffteleop_core ffteleop_cli ffteleop_rt
   PRIVATE ffteleop_warnings)

@@ -8,5 +8,5 @@ target_link_libraries(ffteleop_netem_relay
 
 add_executable(ffteleop-netem main.cpp)
 target_link_libraries(ffteleop-netem PRIVATE
-  ffteleop_netem_relay ffteleop_dds ffteleop_rt ffteleop_cli ffteleop_warnings)
+  ffteleop_netem_relay ffteleop_live ffteleop_dds ffteleop_rt ffteleop_cli ffteleop_warnings)
 install(TARGETS ffteleop-netem RUNTIME DESTINATION bin)

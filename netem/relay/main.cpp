@@ -11,6 +11,10 @@
 //    slow file never stalls forwarding;
 //  * SIGINT, SIGTERM and SIGHUP (a closed terminal) stop it, printing the
 //    statistics (also every few seconds).
+// With --rt/--cpu, only the forwarding thread is made SCHED_FIFO and pinned,
+// once both participants (and so Fast DDS's threads) exist; its notices go
+// through a live::NoticeQueue, printed by a thread of its own
+// (docs/realtime.md).
 // The master side is offered only once the slave side has matched, so that a
 // master, which starts once matched, loses no command to the slave's discovery.
 #include <sys/prctl.h>
@@ -35,9 +39,10 @@
 
 #include "common/edge/cli/network_cli.hpp"
 #include "common/edge/cli/program_options.hpp"
-#include "common/edge/dds/endpoints.hpp"
-#include "common/edge/rt/realtime.hpp"
 #include "common/edge/config/scenario_io.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/live/loop_program.hpp"
+#include "common/edge/rt/realtime.hpp"
 #include "netem/engine/netem_links.hpp"
 #include "netem/relay/relay_config.hpp"
 #include "netem/relay/relay_link.hpp"
@@ -87,8 +92,11 @@ class Reloader {
  public:
   using Apply = std::function<void(const RelayImpairments&)>;
 
-  Reloader(asio::io_context& io, std::string path, Apply apply)
-      : shared_(std::make_shared<Shared>()), path_(std::move(path)), apply_(std::move(apply)) {
+  Reloader(asio::io_context& io, std::string path, Apply apply, live::NoticeQueue& notices)
+      : shared_(std::make_shared<Shared>()),
+        path_(std::move(path)),
+        apply_(std::move(apply)),
+        notices_(notices) {
     shared_->io = &io;
   }
   Reloader(const Reloader&) = delete;
@@ -114,18 +122,19 @@ class Reloader {
   // On the forwarding thread.
   void request() {
     if (path_.empty()) {
-      std::cerr << "ffteleop-netem: SIGUSR1: no --config to re-read" << std::endl;
+      notices_.push("SIGUSR1: no --config to re-read");
       return;
     }
     if (busy_) {
-      std::cerr << "ffteleop-netem: SIGUSR1: the previous reload is still reading " << path_
-                << "; this one is ignored" << std::endl;
+      notices_.pushf("SIGUSR1: the previous reload is still reading %s; this one is ignored",
+                     path_.c_str());
       return;
     }
     if (worker_.joinable()) worker_.join();  // finished: it posted its result
     busy_ = true;
     shared_->done = false;
     worker_ = std::thread([this, shared = shared_, path = path_] {
+      rt::reset_thread_to_normal();  // started by the real-time forwarding thread
       auto update = std::make_shared<std::optional<RelayImpairments>>();
       std::string error;
       try {
@@ -153,23 +162,25 @@ class Reloader {
   void finish(const std::optional<RelayImpairments>& update, const std::string& error) {
     busy_ = false;
     if (!update) {
-      std::cerr << "ffteleop-netem: SIGUSR1: kept the running specs: " << error << std::endl;
+      notices_.pushf("SIGUSR1: kept the running specs: %s", error.c_str());
       return;
     }
     try {
       apply_(*update);
-      std::cerr << "ffteleop-netem: SIGUSR1: new specs from " << path_
-                << (update->forward ? " forward '" + update->forward->text + "'" : "")
-                << (update->backward ? " backward '" + update->backward->text + "'" : "")
-                << std::endl;
+      notices_.pushf(
+          "SIGUSR1: new specs from %s%s%s%s%s%s%s", path_.c_str(),
+          update->forward ? " forward '" : "", update->forward ? update->forward->text.c_str() : "",
+          update->forward ? "'" : "", update->backward ? " backward '" : "",
+          update->backward ? update->backward->text.c_str() : "", update->backward ? "'" : "");
     } catch (const std::exception& e) {
-      std::cerr << "ffteleop-netem: SIGUSR1: kept the running specs: " << e.what() << std::endl;
+      notices_.pushf("SIGUSR1: kept the running specs: %s", e.what());
     }
   }
 
   std::shared_ptr<Shared> shared_;
   std::string path_;
   Apply apply_;
+  live::NoticeQueue& notices_;
   bool busy_ = false;  // forwarding thread only
   std::thread worker_;
 };
@@ -350,10 +361,8 @@ bool wait_for_slave(const dds::CommandWriter& commands, const dds::StateReader& 
 int run(int argc, char** argv) {
   NetemOptions options;
   if (!options.parse(argc, argv)) return 0;
+  live::LoopProgram program("ffteleop-netem", options.rt);
   install_signals_outside_loop();
-  for (const std::string& warning : rt::apply_rt_options(options.rt)) {
-    std::cerr << "ffteleop-netem: warning: " << warning << "\n";
-  }
   // Timer slack (50 µs by default for SCHED_OTHER) would delay every release.
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 
@@ -388,15 +397,20 @@ int run(int argc, char** argv) {
   std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain << "; forwarding"
             << std::endl;
 
+  // On the forwarding thread: through the notice queue (after the loop it
+  // writes at once).
   auto print_stats = [&] {
-    std::cerr << "ffteleop-netem: " << forward.line() << "\nffteleop-netem: " << backward.line()
-              << std::endl;
+    program.notices().push(forward.line());
+    program.notices().push(backward.line());
   };
 
-  Reloader reloader(io, options.config_path, [&](const RelayImpairments& update) {
-    if (update.forward) forward.change(update.forward->schedule);
-    if (update.backward) backward.change(update.backward->schedule);
-  });
+  Reloader reloader(
+      io, options.config_path,
+      [&](const RelayImpairments& update) {
+        if (update.forward) forward.change(update.forward->schedule);
+        if (update.backward) backward.change(update.backward->schedule);
+      },
+      program.notices());
   asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
   signals.add(SIGUSR1);
   int stop_signal = 0;
@@ -437,11 +451,15 @@ int run(int argc, char** argv) {
   }
   forward.on_data_available();  // samples that came before the loop
   backward.on_data_available();
+  // Every other thread exists now (Fast DDS's, the notice queue's): only this
+  // one, the forwarding thread, becomes real-time.
+  program.enter_realtime();
   io.run();
   // Shutting down: a signal now must not end the process before the statistics.
   signals.clear();
   install_signals_outside_loop();
 
+  program.notices().stop();  // the loop's notices first, then these at once
   print_stats();
   if (!options.stats_json_path.empty()) {
     std::ofstream json(options.stats_json_path);
@@ -459,16 +477,5 @@ int run(int argc, char** argv) {
 }  // namespace ffteleop::netem
 
 int main(int argc, char** argv) {
-  try {
-    return ffteleop::netem::run(argc, argv);
-  } catch (const boost::program_options::error& e) {
-    std::cerr << "ffteleop-netem: " << e.what() << "\n";
-    return 2;
-  } catch (const ffteleop::ConfigError& e) {
-    std::cerr << "ffteleop-netem: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "ffteleop-netem: " << e.what() << "\n";
-    return 1;
-  }
+  return ffteleop::live::program_main("ffteleop-netem", argc, argv, ffteleop::netem::run);
 }

@@ -37,7 +37,11 @@ const char* cause_name(HoldCause c) {
 
 }  // namespace
 
-void EventMonitor::notice(const std::string& line) const {
+void EventMonitor::notice(std::string_view line) const {
+  if (notices_ != nullptr) {
+    notices_->push(line);
+    return;
+  }
   std::cerr << program_ << ": " << line << std::endl;
 }
 
@@ -65,21 +69,30 @@ void EventMonitor::status_changed(std::int64_t now_ns, const SupervisorOutput& s
   recording_.event(now_ns, EventKind::kStatusChanged, static_cast<double>(safety.status),
                    cause_name(safety.cause));
   if (safety.status == SlaveStatus::kSafeHold) ++safe_hold_entries_;
-  std::string line = std::string("status ") + status_name(safety.status);
-  if (safety.status != SlaveStatus::kActive) line += std::string(": ") + cause_name(safety.cause);
+  char line[160];
+  if (safety.status != SlaveStatus::kActive) {
+    std::snprintf(line, sizeof line, "status %s: %s", status_name(safety.status),
+                  cause_name(safety.cause));
+  } else {
+    std::snprintf(line, sizeof line, "status %s", status_name(safety.status));
+  }
   notice(line);
 }
 
-void EventMonitor::fault(std::int64_t now_ns, const std::string& why) {
+void EventMonitor::fault(std::int64_t now_ns, std::string_view why) {
   recording_.event(now_ns, EventKind::kStatusChanged, static_cast<double>(SlaveStatus::kFault),
                    why);
-  notice("status FAULT: " + why);
+  char line[live::NoticeQueue::kLineCapacity];
+  std::snprintf(line, sizeof line, "status FAULT: %.*s", static_cast<int>(why.size()), why.data());
+  notice(line);
 }
 
-void EventMonitor::peer_lost(std::int64_t now_ns, const std::string& why) {
+void EventMonitor::peer_lost(std::int64_t now_ns, std::string_view why) {
   ++peer_losses_;
   recording_.event(now_ns, EventKind::kPeerLost, 0.0, why);
-  notice("slave lost: " + why);
+  char line[live::NoticeQueue::kLineCapacity];
+  std::snprintf(line, sizeof line, "slave lost: %.*s", static_cast<int>(why.size()), why.data());
+  notice(line);
 }
 
 void EventMonitor::peer_back(std::int64_t now_ns) {
@@ -102,6 +115,7 @@ void EventMonitor::rejected_on_wire(std::int64_t now_ns, RejectReason reason, co
 }
 
 void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected) const {
+  if (notices_ != nullptr) notices_->flush();  // the loop's notices come first
   std::string line = std::string(what) + ": accepted " + std::to_string(rejected[0]);
   for (int r = 1; r < kRejectReasonCount; ++r) {
     line += ", " + std::string(reject_reason_name(static_cast<RejectReason>(r))) + " " +
@@ -110,10 +124,10 @@ void EventMonitor::print_summary(const char* what, const std::uint64_t* rejected
   line += "; DDS deadline misses " + std::to_string(last_.deadline_missed_total) + ", safe holds " +
           std::to_string(safe_hold_entries_) + ", peer losses " + std::to_string(peer_losses_) +
           ", recording drops " + std::to_string(recording_.dropped());
-  notice(line);
+  std::cerr << program_ << ": " << line << std::endl;
   if (recording_.failed()) {
-    notice("recording " + recording_.path() +
-           " is incomplete: writing it failed: " + std::string(recording_.error()));
+    std::cerr << program_ << ": recording " << recording_.path()
+              << " is incomplete: writing it failed: " << recording_.error() << std::endl;
   }
 }
 
@@ -132,16 +146,21 @@ void SlaveWatch::update(std::int64_t monotonic_ns, std::int64_t wall_ns, bool fr
     monitor.peer_lost(wall_ns, "state writer lost liveliness");
   } else if (monotonic_ns - last_fresh_ns_ > timeout_ns_) {
     lost_ = true;
-    monitor.peer_lost(
-        wall_ns,
-        "no state for " + std::to_string((monotonic_ns - last_fresh_ns_) / 1000000) + " ms");
+    char why[64];
+    std::snprintf(why, sizeof why, "no state for %lld ms",
+                  static_cast<long long>((monotonic_ns - last_fresh_ns_) / 1000000));
+    monitor.peer_lost(wall_ns, why);
   }
 }
 
 void SlaveWatch::slave_status(std::int64_t now_ns, SlaveStatus status, EventMonitor& monitor) {
   if (have_status_ && status == last_status_) return;
   (void)now_ns;
-  if (have_status_) monitor.notice(std::string("slave reports ") + status_name(status));
+  if (have_status_) {
+    char line[64];
+    std::snprintf(line, sizeof line, "slave reports %s", status_name(status));
+    monitor.notice(line);
+  }
   last_status_ = status;
   have_status_ = true;
 }

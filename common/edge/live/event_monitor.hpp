@@ -1,28 +1,34 @@
 // Turns what the live loops observe (DDS status counters, safety transitions,
 // the peer's silence) into recorded events and one-line notices on stderr.
 // Called from the 1 kHz loops: it only compares counters unless something
-// changed, and prints only on changes (rare by construction).
+// changed, and notices only on changes (rare by construction). Nothing here
+// allocates or writes to stderr on the loop's path: notices go to a
+// live::NoticeQueue, whose own thread prints them (docs/realtime.md). Without
+// a queue (tests, offline tools) they are written at once.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
-#include "common/edge/dds/endpoints.hpp"
-#include "common/edge/record/recording_writer.hpp"
 #include "common/core/safety/safety_supervisor.hpp"
 #include "common/core/safety/sample_validator.hpp"
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/live/notice_queue.hpp"
+#include "common/edge/record/recording_writer.hpp"
 
 namespace ffteleop {
 
 class EventMonitor {
  public:
-  EventMonitor(RecordingWriter& recording, std::string program)
-      : recording_(recording), program_(std::move(program)) {}
+  EventMonitor(RecordingWriter& recording, std::string program,
+               live::NoticeQueue* notices = nullptr)
+      : recording_(recording), program_(std::move(program)), notices_(notices) {}
 
   void update(std::int64_t now_ns, const dds::EndpointStatus& status);
   void status_changed(std::int64_t now_ns, const SupervisorOutput& safety);
-  void fault(std::int64_t now_ns, const std::string& why);
-  void peer_lost(std::int64_t now_ns, const std::string& why);
+  void fault(std::int64_t now_ns, std::string_view why);
+  void peer_lost(std::int64_t now_ns, std::string_view why);
   void peer_back(std::int64_t now_ns);
   void rejected(std::int64_t now_ns, RejectReason reason);
   // A sample take() flagged (dds::Received::wire_valid false): the event's
@@ -30,9 +36,11 @@ class EventMonitor {
   // No allocation.
   void rejected_on_wire(std::int64_t now_ns, RejectReason reason, const char* field,
                         std::int64_t wire_value);
-  void notice(const std::string& line) const;
+  // One line on stderr, "<program>: <line>", through the queue if there is one.
+  void notice(std::string_view line) const;
 
   // Totals on stderr at exit, and the recording's failure if writing it failed.
+  // Not for the loop: it flushes the queue first, then writes at once.
   void print_summary(const char* what, const std::uint64_t* rejected_by_reason) const;
 
   std::uint64_t safe_hold_entries() const { return safe_hold_entries_; }
@@ -40,6 +48,7 @@ class EventMonitor {
  private:
   RecordingWriter& recording_;
   std::string program_;
+  live::NoticeQueue* notices_;
   dds::EndpointStatus last_{};
   std::uint64_t safe_hold_entries_ = 0;
   std::uint64_t peer_losses_ = 0;

@@ -1,5 +1,6 @@
 #include "common/edge/rt/realtime.hpp"
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 
@@ -22,6 +23,20 @@ std::atomic<int> g_stop_signal{0};
 
 void on_stop_signal(int signal) { g_stop_signal.store(signal, std::memory_order_relaxed); }
 
+// The CPUs of the process before apply_rt_options() first pinned a thread:
+// what reset_thread_to_normal() gives back.
+cpu_set_t g_unpinned_cpus;
+std::atomic<bool> g_unpinned_known{false};
+
+void remember_unpinned_cpus() {
+  if (g_unpinned_known.load(std::memory_order_acquire)) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return;
+  g_unpinned_cpus = set;
+  g_unpinned_known.store(true, std::memory_order_release);
+}
+
 }  // namespace
 
 std::int64_t realtime_ns() { return clock_ns(CLOCK_REALTIME); }
@@ -29,13 +44,15 @@ std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
 
 std::vector<std::string> apply_rt_options(const RtOptions& options) {
   std::vector<std::string> warnings;
+  remember_unpinned_cpus();
   if (options.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(options.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+    const int err = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    if (err != 0) {
       warnings.push_back("cannot pin to CPU " + std::to_string(options.cpu) + " (" +
-                         std::strerror(errno) + ")");
+                         std::strerror(err) + ")");
     }
   }
   if (!options.enabled) return warnings;
@@ -45,11 +62,36 @@ std::vector<std::string> apply_rt_options(const RtOptions& options) {
   }
   sched_param param{};
   param.sched_priority = options.priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (err != 0) {
     warnings.push_back("SCHED_FIFO priority " + std::to_string(options.priority) +
-                       " not permitted (" + std::strerror(errno) + "): running SCHED_OTHER");
+                       " not permitted (" + std::strerror(err) + "): running SCHED_OTHER");
   }
   return warnings;
+}
+
+bool reset_thread_to_normal() noexcept {
+  sched_param param{};
+  bool ok = pthread_setschedparam(pthread_self(), SCHED_OTHER, &param) == 0;
+  if (g_unpinned_known.load(std::memory_order_acquire)) {
+    ok =
+        pthread_setaffinity_np(pthread_self(), sizeof g_unpinned_cpus, &g_unpinned_cpus) == 0 && ok;
+  }
+  return ok;
+}
+
+ThreadScheduling current_thread_scheduling() noexcept {
+  ThreadScheduling s;
+  sched_param param{};
+  int policy = 0;
+  if (pthread_getschedparam(pthread_self(), &policy, &param) == 0) {
+    s.policy = policy;
+    s.priority = param.sched_priority;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (pthread_getaffinity_np(pthread_self(), sizeof set, &set) == 0) s.cpu_count = CPU_COUNT(&set);
+  return s;
 }
 
 PeriodicTimer::PeriodicTimer(std::int64_t period_ns)

@@ -1,5 +1,6 @@
 // Real-time edges for the 1 kHz loops: clocks, absolute-time periodic sleep,
 // SCHED_FIFO / mlockall / CPU pinning with graceful fallback, stop signals.
+// docs/realtime.md says which thread gets what.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +20,25 @@ struct RtOptions {
 };
 
 // Applies what it can; returns one warning per thing not permitted (never throws).
+// The CPU pin and SCHED_FIFO apply to the CALLING THREAD only; mlockall (with
+// `enabled`) to the whole process. Threads the caller creates afterwards
+// inherit the pin and the policy, so call it on the loop thread once every
+// other thread (DDS, recorder, notices) exists: live::LoopProgram does.
 std::vector<std::string> apply_rt_options(const RtOptions& options);
+
+// For a thread started from an already real-time thread: back to SCHED_OTHER
+// and to the CPUs the process had before any pin (never throws; false if the
+// kernel refused either).
+bool reset_thread_to_normal() noexcept;
+
+// The calling thread's scheduling, as the kernel reports it (for tests and
+// diagnostics).
+struct ThreadScheduling {
+  int policy = 0;     // SCHED_OTHER, SCHED_FIFO, ...
+  int priority = 0;   // SCHED_FIFO/RR priority, 0 otherwise
+  int cpu_count = 0;  // CPUs the thread may run on
+};
+ThreadScheduling current_thread_scheduling() noexcept;
 
 // Wakes at start + k·period on CLOCK_MONOTONIC (absolute time, so the period
 // does not drift with the work done in it).
