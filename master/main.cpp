@@ -4,17 +4,18 @@
 #include <array>
 #include <exception>
 #include <iostream>
+#include <optional>
 
+#include "common/core/model/operator_model.hpp"
+#include "common/core/safety/sample_validator.hpp"
+#include "common/core/sim/simulator.hpp"
 #include "common/edge/cli/program_options.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/live/event_monitor.hpp"
-#include "common/core/model/operator_model.hpp"
 #include "common/edge/record/recording_writer.hpp"
 #include "common/edge/rt/realtime.hpp"
 #include "common/edge/rt/stream_id.hpp"
-#include "common/core/safety/sample_validator.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
 #include "master/master_options.hpp"
 
 namespace ffteleop {
@@ -33,6 +34,11 @@ int run(int argc, char** argv) {
                                 "ffteleop-master", options.live.network});
   dds::CommandWriter commands(participant);
   dds::StateReader states(participant);
+  // The operator source (--operator, docs/operator-sources.md); with a device,
+  // its samples come from ffteleop/operator_force.
+  OperatorSourceSet operator_source = make_operator_source(options);
+  std::optional<dds::OperatorForceReader> device_reader;
+  if (operator_source.device != nullptr) device_reader.emplace(participant);
   RecordingWriterOptions recording_options;
   recording_options.overwrite = options.live.overwrite_recording;
   RecordingWriter recording(options.live.record_path, options.header(argc, argv),
@@ -47,9 +53,17 @@ int run(int argc, char** argv) {
                              std::to_string(options.live.domain_id) + " within " +
                              std::to_string(options.wait_for_slave.count()) + " ms");
   }
+  if (device_reader && !device_reader->wait_for_match(options.wait_for_slave)) {
+    throw std::runtime_error(
+        "--operator device: no device publishing ffteleop/operator_force "
+        "on DDS domain " +
+        std::to_string(options.live.domain_id) + " within " +
+        std::to_string(options.wait_for_slave.count()) + " ms");
+  }
 
-  const OperatorModel operator_model(scenario.operator_model);
-  OperatorState operator_state = operator_model.initial_state();
+  OperatorSource& op_source = *operator_source.source;
+  std::array<dds::Received<OperatorForceSample>, 64> device_batch;  // preallocated
+  bool device_stale = false;
   OperatorPerception seen{scenario.plant.initial_position_m, scenario.plant.initial_velocity_mps,
                           0.0};
   StateValidator validator(scenario.safety.command_timeout_s);
@@ -63,6 +77,7 @@ int run(int argc, char** argv) {
   const std::int64_t ticks = std::llround(options.duration_s / dt_s);
   recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, "");
   rt::PeriodicTimer timer(period_ns);
+  const std::int64_t start_monotonic_ns = rt::monotonic_ns();
   for (std::int64_t k = 0; k < ticks && !rt::stop_requested(); ++k) {
     const int missed = timer.wait();
     const std::int64_t now_ns = rt::realtime_ns();
@@ -99,8 +114,19 @@ int run(int argc, char** argv) {
     monitor.update(now_ns, link);
     slave_watch.update(monotonic_ns, now_ns, fresh, link, monitor);
 
-    operator_model.update_phase(operator_state, seen);
-    const OperatorOutput op = operator_model.output(operator_state, seen);
+    // The source's time: seconds since the loop started, on the monotonic clock.
+    const double t_s = static_cast<double>(monotonic_ns - start_monotonic_ns) * 1e-9;
+    if (operator_source.device != nullptr) {
+      const std::size_t m = device_reader->take(device_batch);
+      for (std::size_t i = 0; i < m; ++i) operator_source.device->push(device_batch[i].sample);
+    }
+    const OperatorOutput op = op_source.output(t_s, seen);
+    if (operator_source.device != nullptr && operator_source.device->stale() != device_stale) {
+      device_stale = operator_source.device->stale();
+      recording.event(
+          now_ns, EventKind::kInfo, device_stale ? 1.0 : 0.0,
+          device_stale ? "operator device stale: zero force commanded" : "operator device fresh");
+    }
     ForceCommand command;
     command.seq = ++command_seq;
     command.stamp_ns = now_ns;
@@ -112,7 +138,7 @@ int run(int argc, char** argv) {
     commands.write(command);
     recording.command_sent(command, now_ns);
     for (int step = 0; step <= std::min(missed, 100); ++step) {
-      operator_model.step(operator_state, seen, dt_s);
+      op_source.step(t_s + step * dt_s, seen, dt_s);
     }
   }
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
@@ -121,6 +147,17 @@ int run(int argc, char** argv) {
     counts[r] = validator.rejected(static_cast<RejectReason>(r));
   }
   monitor.print_summary("states", counts);
+  if (operator_source.device != nullptr) {
+    const ExternalDeviceSource& d = *operator_source.device;
+    std::cerr << "ffteleop-master: operator device: stale " << d.stale_transitions()
+              << " times, derivatives saturated " << d.saturated_derivatives()
+              << " times, samples rejected:";
+    for (int r = 1; r < kRejectReasonCount; ++r) {
+      const std::uint64_t c = d.rejected(static_cast<RejectReason>(r));
+      if (c > 0) std::cerr << " " << reject_reason_name(static_cast<RejectReason>(r)) << " " << c;
+    }
+    std::cerr << "\n";
+  }
   recording.close();
   return 0;
 }

@@ -153,3 +153,16 @@ ffteleop_unit_test(network_warning_test SOURCES unit/network_warning_test.cpp LI
 ffteleop_unit_test(event_monitor_test SOURCES unit/event_monitor_test.cpp LIBS ffteleop_live)
 # Operator sources: the model adapter, force profiles (spline, CSV), external devices.
 ffteleop_unit_test(operator_source_test SOURCES unit/operator_source_test.cpp LIBS ffteleop_core ffteleop_scenario_io)
+if(FFTELEOP_BUILD_LIVE_TESTS)
+# The stand-in haptic device (docs/operator-sources.md) and the live test of
+# ffteleop-master --operator device with a real slave.
+add_executable(ffteleop-standin-device support/standin_device.cpp)
+target_link_libraries(ffteleop-standin-device PRIVATE ffteleop_dds ffteleop_rt ffteleop_warnings)
+add_executable(operator_device_test integration/operator_device_test.cpp)
+target_link_libraries(operator_device_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(operator_device_test PRIVATE
+  FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
+  FFTELEOP_STANDIN_DEVICE="$<TARGET_FILE:ffteleop-standin-device>")
+add_dependencies(operator_device_test ffteleop-slave ffteleop-master ffteleop-standin-device)
+ffteleop_live_gtest(operator_device_test 120)
+endif()

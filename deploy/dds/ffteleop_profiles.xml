@@ -13,6 +13,8 @@
   and endpoints:
     ffteleop_command_writer/_reader  ffteleop/command (master -> slave)
     ffteleop_state_writer/_reader    ffteleop/state   (slave -> master)
+    ffteleop_operator_force_writer/_reader  ffteleop/operator_force
+                                     (a haptic device's driver -> master, docs/operator-sources.md)
 
   The four endpoint profiles carry the same QoS; Fast DDS 2.9 has no profile
   inheritance, so it is repeated. Keep them identical unless measured.
@@ -453,6 +455,93 @@
         <historyQos>
           <kind>KEEP_LAST</kind>
           <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <!--
+      ffteleop/operator_force (docs/operator-sources.md): a haptic device's
+      driver -> ffteleop-master with operator device. The streams' QoS
+      (BEST_EFFORT, VOLATILE, liveliness 50 ms, data sharing off, synchronous
+      writes) with:
+      * DEADLINE 10 ms on writer and reader (offered <= requested): a driver
+        publishing at 1 kHz that misses ten periods is reported; the master's
+        own stale timeout (safety.command_timeout_s, 20 ms) is what zeroes
+        the force, as Fast DDS counts deadlines only after a first sample.
+      * the reader keeps the last 8 samples (KEEP_LAST 8): the master takes
+        every sample that arrived since its last tick, so that the
+        derivative estimate sees each of them when the device sends none;
+        the writer keeps 1.
+    -->
+    <data_writer profile_name="ffteleop_operator_force_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>50000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>12500000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ffteleop_operator_force_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
         </historyQos>
       </topic>
       <qos>

@@ -305,7 +305,7 @@ TEST(ExternalDeviceSource, NewestSampleThenZeroWhenStale) {
   s.has_derivatives = true;
   s.force_dot_nps = 0.5;
   s.force_ddot_nps2 = -2.0;
-  ASSERT_EQ(d.push(s, 0.001), RejectReason::kNone);
+  ASSERT_EQ(d.push(s), RejectReason::kNone);  // received at the next output()'s time
   OperatorOutput o = d.output(0.001, {});
   EXPECT_FALSE(d.stale());
   EXPECT_EQ(o.force_n, 0.3);
@@ -322,7 +322,7 @@ TEST(ExternalDeviceSource, NewestSampleThenZeroWhenStale) {
   s.seq = 2;
   s.stamp_ns += 50'000'000;
   s.force_n = 0.1;
-  ASSERT_EQ(d.push(s, 0.05), RejectReason::kNone);
+  ASSERT_EQ(d.push(s), RejectReason::kNone);
   EXPECT_EQ(d.output(0.05, {}).force_n, 0.1);
   EXPECT_FALSE(d.stale());
   d.reset();
@@ -333,30 +333,38 @@ TEST(ExternalDeviceSource, NewestSampleThenZeroWhenStale) {
 TEST(ExternalDeviceSource, ValidatesLikeTheOtherStreams) {
   SafetyParams safety;
   ExternalDeviceSource d(safety, 0.02);
-  EXPECT_EQ(d.push(device_sample(1, 0.0, NAN), 0.0), RejectReason::kNonFinite);
-  EXPECT_EQ(d.push(device_sample(1, 0.0, 1.5), 0.0), RejectReason::kOutOfRange);
+  d.output(0.0, {});
+  EXPECT_EQ(d.push(device_sample(1, 0.0, NAN)), RejectReason::kNonFinite);
+  EXPECT_EQ(d.push(device_sample(1, 0.0, 1.5)), RejectReason::kOutOfRange);
   OperatorForceSample fast = device_sample(1, 0.0, 0.1);
   fast.has_derivatives = true;
   fast.force_dot_nps = 1e3;
-  EXPECT_EQ(d.push(fast, 0.0), RejectReason::kOutOfRange);
+  EXPECT_EQ(d.push(fast), RejectReason::kOutOfRange);
   fast.force_dot_nps = INFINITY;
-  EXPECT_EQ(d.push(fast, 0.0), RejectReason::kNonFinite);
+  EXPECT_EQ(d.push(fast), RejectReason::kNonFinite);
   OperatorForceSample anonymous = device_sample(1, 0.0, 0.1);
   anonymous.device_id = 0;
-  EXPECT_EQ(d.push(anonymous, 0.0), RejectReason::kOutOfRange);
-  EXPECT_EQ(d.push(device_sample(0, 0.0, 0.1), 0.0), RejectReason::kOldOrDuplicateSeq);
-  ASSERT_EQ(d.push(device_sample(5, 0.001, 0.1), 0.001), RejectReason::kNone);
-  EXPECT_EQ(d.push(device_sample(5, 0.002, 0.2), 0.002), RejectReason::kOldOrDuplicateSeq);
-  EXPECT_EQ(d.push(device_sample(4, 0.002, 0.2), 0.002), RejectReason::kOldOrDuplicateSeq);
-  EXPECT_EQ(d.push(device_sample(6, 0.001, 0.2), 0.002), RejectReason::kStaleStamp);
+  EXPECT_EQ(d.push(anonymous), RejectReason::kOutOfRange);
+  EXPECT_EQ(d.push(device_sample(0, 0.0, 0.1)), RejectReason::kOldOrDuplicateSeq);
+  EXPECT_EQ(d.output(0.001, {}).force_n, 0.0);  // nothing accepted: still zero
+  ASSERT_EQ(d.push(device_sample(5, 0.001, 0.1)), RejectReason::kNone);
+  EXPECT_EQ(d.output(0.002, {}).force_n, 0.1);
+  EXPECT_EQ(d.push(device_sample(5, 0.002, 0.2)), RejectReason::kOldOrDuplicateSeq);
+  EXPECT_EQ(d.push(device_sample(4, 0.002, 0.2)), RejectReason::kOldOrDuplicateSeq);
+  EXPECT_EQ(d.push(device_sample(6, 0.001, 0.2)), RejectReason::kStaleStamp);
   OperatorForceSample other = device_sample(1, 0.002, 0.2);
   other.device_id = 7;
-  EXPECT_EQ(d.push(other, 0.003), RejectReason::kOtherStream);  // device 42 is fresh
-  EXPECT_EQ(d.push(other, 0.030), RejectReason::kNone);         // ... no longer
+  EXPECT_EQ(d.push(other), RejectReason::kOtherStream);  // device 42 is fresh
+  EXPECT_EQ(d.output(0.003, {}).force_n, 0.1);           // ... and still the one used
+  EXPECT_EQ(d.output(0.030, {}).force_n, 0.0);           // 42 went silent: zero
+  EXPECT_EQ(d.push(other), RejectReason::kNone);         // ... and 7 may take over
+  EXPECT_EQ(d.output(0.031, {}).force_n, 0.2);
   EXPECT_EQ(d.current_device(), 7u);
-  EXPECT_EQ(d.output(0.030, {}).force_n, 0.2);
   EXPECT_EQ(d.rejected(RejectReason::kOldOrDuplicateSeq), 3u);
   EXPECT_EQ(d.rejected(RejectReason::kOutOfRange), 3u);
+  EXPECT_EQ(d.rejected(RejectReason::kNonFinite), 2u);
+  EXPECT_EQ(d.rejected(RejectReason::kStaleStamp), 1u);
+  EXPECT_EQ(d.rejected(RejectReason::kOtherStream), 1u);
   EXPECT_THROW(ExternalDeviceSource(safety, 0.0), std::invalid_argument);
   EXPECT_THROW(ExternalDeviceSource(safety, 0.02, 2), std::invalid_argument);
 }
@@ -369,7 +377,8 @@ TEST(ExternalDeviceSource, DerivativesExactOnAQuadratic) {
   double t = 0.0;
   for (std::uint64_t k = 1; k <= 40; ++k) {
     t += k % 3 == 0 ? 0.0013 : 0.0009;
-    ASSERT_EQ(d.push(device_sample(k, t, f(t)), t), RejectReason::kNone);
+    ASSERT_EQ(d.push(device_sample(k, t, f(t))), RejectReason::kNone);
+    d.output(t, {});
   }
   const OperatorOutput o = d.output(t, {});
   EXPECT_EQ(o.force_n, f(t));
@@ -393,7 +402,7 @@ TEST(ExternalDeviceSource, DerivativesOnASineAt1kHz) {
   double e1 = 0, e2 = 0;
   for (std::uint64_t k = 1; k <= 3000; ++k) {
     const double t = static_cast<double>(k) * 1e-3;
-    ASSERT_EQ(d.push(device_sample(k, t, A * std::sin(w * t)), t), RejectReason::kNone);
+    ASSERT_EQ(d.push(device_sample(k, t, A * std::sin(w * t))), RejectReason::kNone);
     const OperatorOutput o = d.output(t, {});
     if (k < 16) continue;  // window not full yet
     e1 = std::max(e1, std::abs(o.force_dot_nps - A * w * std::cos(w * t)));
@@ -411,8 +420,8 @@ TEST(ExternalDeviceSource, EstimatedDerivativesAreSaturatedToTheLimits) {
   SafetyParams safety;
   safety.max_abs_operator_force_rate_nps = 1.0;
   ExternalDeviceSource d(safety, 0.02);
-  ASSERT_EQ(d.push(device_sample(1, 0.000, 0.0), 0.000), RejectReason::kNone);
-  ASSERT_EQ(d.push(device_sample(2, 0.001, 0.5), 0.001), RejectReason::kNone);  // 500 N/s
+  ASSERT_EQ(d.push(device_sample(1, 0.000, 0.0)), RejectReason::kNone);
+  ASSERT_EQ(d.push(device_sample(2, 0.001, 0.5)), RejectReason::kNone);  // 500 N/s
   EXPECT_EQ(d.output(0.001, {}).force_dot_nps, 1.0);
   EXPECT_EQ(d.saturated_derivatives(), 1u);
 }

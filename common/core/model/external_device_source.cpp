@@ -30,7 +30,8 @@ void ExternalDeviceSource::reset() {
   *this = ExternalDeviceSource(limits_, stale_timeout_s_, window_);
 }
 
-RejectReason ExternalDeviceSource::push(const OperatorForceSample& s, double received_t_s) {
+RejectReason ExternalDeviceSource::push(const OperatorForceSample& s) {
+  const double received_t_s = last_output_t_s_;
   RejectReason reason = RejectReason::kNone;
   const bool finite =
       std::isfinite(s.force_n) &&
@@ -56,7 +57,7 @@ RejectReason ExternalDeviceSource::push(const OperatorForceSample& s, double rec
   }
 
   // A new device, or the same one after a silence: the derivatives start afresh.
-  const bool resumed = have_newest_ && received_t_s - newest_t_s_ > stale_timeout_s_;
+  const bool resumed = have_newest_ && !pending_ && received_t_s - newest_t_s_ > stale_timeout_s_;
   if (s.device_id != history_device_ || resumed) {
     count_ = 0;
     history_device_ = s.device_id;
@@ -81,7 +82,7 @@ RejectReason ExternalDeviceSource::push(const OperatorForceSample& s, double rec
     newest_.force_ddot_nps2 = std::clamp(ddot, -ddot_max, ddot_max);
   }
   have_newest_ = true;
-  newest_t_s_ = received_t_s;
+  pending_ = true;
   return RejectReason::kNone;
 }
 
@@ -126,6 +127,9 @@ void ExternalDeviceSource::estimate_derivatives(double& force_dot, double& force
 }
 
 OperatorOutput ExternalDeviceSource::output(double t_s, const OperatorPerception& /*seen*/) {
+  last_output_t_s_ = t_s;
+  if (pending_) newest_t_s_ = t_s;
+  pending_ = false;
   const bool fresh = have_newest_ && t_s - newest_t_s_ <= stale_timeout_s_;
   if (!fresh) {
     if (!stale_) ++stale_transitions_;

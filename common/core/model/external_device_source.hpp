@@ -1,8 +1,9 @@
 // An external haptic device as an OperatorSource (docs/operator-sources.md,
 // "External devices"). The edge takes the device's samples off DDS (topic
 // `ffteleop/operator_force`) and push()es them in; output() returns the
-// newest accepted one. Pure: times are seconds of the master's run (the same
-// time line as output()'s t_s), passed in by the caller.
+// newest accepted one. Pure: a sample pushed counts as received at the time
+// of the next output() (the tick that follows the take), so the source has
+// one time line, output()'s t_s, whoever keeps it (the master's site).
 //
 // Validation, as for the other streams (docs/reliability.md): finite values,
 // |Fh|, |Ḟh|, |F̈h| within the scenario's safety limits (the slave would
@@ -60,9 +61,10 @@ class ExternalDeviceSource final : public OperatorSource {
   ExternalDeviceSource(const SafetyParams& limits, double stale_timeout_s,
                        std::size_t derivative_window = 16);
 
-  // Checks one sample received at run time received_t_s; an accepted one
-  // becomes the newest. No allocation.
-  RejectReason push(const OperatorForceSample& sample, double received_t_s);
+  // Checks one sample received since the last output() (one device stream at
+  // a time: the current device is fresh as of the last output()'s t_s); an
+  // accepted one becomes the newest. No allocation.
+  RejectReason push(const OperatorForceSample& sample);
 
   void reset() override;
   OperatorOutput output(double t_s, const OperatorPerception& seen) override;
@@ -97,6 +99,8 @@ class ExternalDeviceSource final : public OperatorSource {
   std::uint64_t history_device_ = 0;
 
   bool have_newest_ = false;
+  bool pending_ = false;  // accepted since the last output(): received at its t_s
+  double last_output_t_s_ = 0.0;
   double newest_t_s_ = 0.0;
   OperatorOutput newest_;
   bool stale_ = true;

@@ -107,4 +107,25 @@ bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out) {
   return from_wire(in.status(), out.status);
 }
 
+void to_wire(const OperatorForceSample& in, ffteleop::msg::OperatorForce& out) {
+  out.device_id(in.device_id);
+  out.seq(in.seq);
+  out.stamp_ns(in.stamp_ns);
+  out.force_n(in.force_n);
+  out.force_dot_nps(in.force_dot_nps);
+  out.force_ddot_nps2(in.force_ddot_nps2);
+  out.has_derivatives(in.has_derivatives);
+}
+
+bool from_wire(const ffteleop::msg::OperatorForce& in, OperatorForceSample& out) {
+  out.device_id = in.device_id();
+  out.seq = in.seq();
+  out.stamp_ns = in.stamp_ns();
+  out.force_n = in.force_n();
+  out.force_dot_nps = in.force_dot_nps();
+  out.force_ddot_nps2 = in.force_ddot_nps2();
+  out.has_derivatives = in.has_derivatives();
+  return true;
+}
+
 }  // namespace ffteleop::dds

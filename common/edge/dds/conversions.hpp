@@ -5,6 +5,7 @@
 // there is no exact core value for it.
 #pragma once
 
+#include "common/core/model/external_device_source.hpp"
 #include "common/core/model/samples.hpp"
 #include "idl/dds/ffteleop.h"
 
@@ -12,9 +13,12 @@ namespace ffteleop::dds {
 
 void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out);
 void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out);
+void to_wire(const OperatorForceSample& in, ffteleop::msg::OperatorForce& out);
 
 // False (and `out` unspecified) if an enum is out of range.
 [[nodiscard]] bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out);
 [[nodiscard]] bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out);
+// OperatorForce has no enum: always true.
+[[nodiscard]] bool from_wire(const ffteleop::msg::OperatorForce& in, OperatorForceSample& out);
 
 }  // namespace ffteleop::dds

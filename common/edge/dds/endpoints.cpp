@@ -57,6 +57,13 @@ std::int64_t from_wire_with_bad_enum(const ffteleop::msg::SlaveState& in, SlaveS
   return static_cast<std::int64_t>(in.status());
 }
 
+// OperatorForce has no enum: from_wire() never fails, so this is never called.
+std::int64_t from_wire_with_bad_enum(const ffteleop::msg::OperatorForce& in,
+                                     OperatorForceSample& out) {
+  (void)from_wire(in, out);
+  return 0;
+}
+
 // Fast DDS marks an unknown time as c_TimeInvalid (negative seconds) or zero.
 std::int64_t stamp_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   if (t.seconds() < 0 || t == eprosima::fastrtps::rtps::c_RTPSTimeZero) return 0;
@@ -271,6 +278,14 @@ struct StateReader::Impl {
   ReaderBase base;
   ffteleop::msg::SlaveState wire;
 };
+struct OperatorForceWriter::Impl {
+  WriterBase base;
+  ffteleop::msg::OperatorForce wire;
+};
+struct OperatorForceReader::Impl {
+  ReaderBase base;
+  ffteleop::msg::OperatorForce wire;
+};
 
 CommandWriter::CommandWriter(Participant& participant, const std::string& profile)
     : impl_(new Impl{{participant.core(), participant.core()->command_topic, profile}, {}}) {}
@@ -321,6 +336,33 @@ std::size_t StateReader::take(std::span<Received<SlaveState>> out) {
 }
 EndpointStatus StateReader::status() const { return impl_->base.counters().snapshot(); }
 bool StateReader::wait_for_match(std::chrono::milliseconds timeout) const {
+  return impl_->base.counters().wait_for_match(timeout);
+}
+
+OperatorForceWriter::OperatorForceWriter(Participant& participant, const std::string& profile)
+    : impl_(new Impl{
+          {participant.core(), detail::operator_force_topic(*participant.core()), profile}, {}}) {}
+OperatorForceWriter::~OperatorForceWriter() = default;
+bool OperatorForceWriter::write(const OperatorForceSample& sample) {
+  to_wire(sample, impl_->wire);
+  return impl_->base.write(&impl_->wire);
+}
+EndpointStatus OperatorForceWriter::status() const { return impl_->base.counters().snapshot(); }
+bool OperatorForceWriter::wait_for_match(std::chrono::milliseconds timeout) const {
+  return impl_->base.counters().wait_for_match(timeout);
+}
+
+OperatorForceReader::OperatorForceReader(Participant& participant, const std::string& profile,
+                                         DataAvailable on_data)
+    : impl_(new Impl{{participant.core(), detail::operator_force_topic(*participant.core()),
+                      profile, std::move(on_data)},
+                     {}}) {}
+OperatorForceReader::~OperatorForceReader() = default;
+std::size_t OperatorForceReader::take(std::span<Received<OperatorForceSample>> out) {
+  return impl_->base.take<OperatorForceSample>(impl_->wire, out);
+}
+EndpointStatus OperatorForceReader::status() const { return impl_->base.counters().snapshot(); }
+bool OperatorForceReader::wait_for_match(std::chrono::milliseconds timeout) const {
   return impl_->base.counters().wait_for_match(timeout);
 }
 

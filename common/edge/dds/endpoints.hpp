@@ -1,6 +1,8 @@
-// Writers and readers of the two ffteleop streams (docs/interfaces.md):
-//   ffteleop/command  ForceCommand  master -> slave
-//   ffteleop/state    SlaveState    slave -> master
+// Writers and readers of the ffteleop streams (docs/interfaces.md):
+//   ffteleop/command         ForceCommand   master -> slave
+//   ffteleop/state           SlaveState     slave -> master
+//   ffteleop/operator_force  OperatorForce  haptic device driver -> master
+//                                           (docs/operator-sources.md)
 // QoS comes from the named XML profile. Made for a real-time loop that polls
 // once per period: no data listener and no locks on the polling path. Fast DDS
 // status listeners only update atomic counters, read by status().
@@ -14,8 +16,9 @@
 #include <span>
 #include <string>
 
-#include "common/edge/dds/participant.hpp"
+#include "common/core/model/external_device_source.hpp"
 #include "common/core/model/samples.hpp"
+#include "common/edge/dds/participant.hpp"
 
 namespace ffteleop::dds {
 
@@ -56,7 +59,7 @@ struct Received {
 // thread at a time.
 using DataAvailable = std::function<void()>;
 
-// The four classes below share one behaviour:
+// The classes below share one behaviour:
 // - The constructor throws DdsError (naming the profile file and profile) when
 //   the profile is missing or Fast DDS refuses the endpoint.
 // - write() converts and sends at once on the caller's thread; with
@@ -131,6 +134,43 @@ class StateReader {
   StateReader& operator=(const StateReader&) = delete;
 
   std::size_t take(std::span<Received<SlaveState>> out);
+  EndpointStatus status() const;
+  bool wait_for_match(std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ffteleop/operator_force. The topic is created on the participant when the
+// first of these is (a master that reads no device needs no grant for it).
+class OperatorForceWriter {
+ public:
+  explicit OperatorForceWriter(Participant& participant,
+                               const std::string& profile = "ffteleop_operator_force_writer");
+  ~OperatorForceWriter();
+  OperatorForceWriter(const OperatorForceWriter&) = delete;
+  OperatorForceWriter& operator=(const OperatorForceWriter&) = delete;
+
+  bool write(const OperatorForceSample& sample);
+  EndpointStatus status() const;
+  bool wait_for_match(std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class OperatorForceReader {
+ public:
+  explicit OperatorForceReader(Participant& participant,
+                               const std::string& profile = "ffteleop_operator_force_reader",
+                               DataAvailable on_data = {});
+  ~OperatorForceReader();
+  OperatorForceReader(const OperatorForceReader&) = delete;
+  OperatorForceReader& operator=(const OperatorForceReader&) = delete;
+
+  std::size_t take(std::span<Received<OperatorForceSample>> out);
   EndpointStatus status() const;
   bool wait_for_match(std::chrono::milliseconds timeout) const;
 

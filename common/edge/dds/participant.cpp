@@ -202,6 +202,22 @@ ParticipantCore::~ParticipantCore() {
   held_ids.erase(participant_id);
 }
 
+fdds::Topic* operator_force_topic(ParticipantCore& core) {
+  std::lock_guard lock(core.operator_force_topic_mutex);
+  if (core.operator_force_topic != nullptr) return core.operator_force_topic;
+  fdds::TypeSupport type(new ffteleop::msg::OperatorForcePubSubType());
+  if (type.register_type(core.participant) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(where(core.profiles_file) + ": cannot register the DDS type OperatorForce");
+  }
+  core.operator_force_topic = core.participant->create_topic(
+      kOperatorForceTopic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (core.operator_force_topic == nullptr) {
+    throw DdsError(where(core.profiles_file) + ": cannot create the topic " +
+                   std::string(kOperatorForceTopic));
+  }
+  return core.operator_force_topic;
+}
+
 }  // namespace detail
 
 Participant::Participant(const ParticipantOptions& options)

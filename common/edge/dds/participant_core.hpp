@@ -6,12 +6,17 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <mutex>
 #include <string>
 
 namespace ffteleop::dds::detail {
 
 inline constexpr const char* kCommandTopic = "ffteleop/command";
 inline constexpr const char* kStateTopic = "ffteleop/state";
+// docs/operator-sources.md: created on first use (operator_force_topic()),
+// so that a participant that never reads or writes it needs no grant for it
+// under DDS Security.
+inline constexpr const char* kOperatorForceTopic = "ffteleop/operator_force";
 
 // Shared by the Participant and its endpoints (each holds a shared_ptr), so
 // whichever is destroyed last deletes the DDS entities, never twice and never
@@ -30,6 +35,12 @@ struct ParticipantCore {
   eprosima::fastdds::dds::Subscriber* subscriber = nullptr;
   eprosima::fastdds::dds::Topic* command_topic = nullptr;
   eprosima::fastdds::dds::Topic* state_topic = nullptr;
+  eprosima::fastdds::dds::Topic* operator_force_topic = nullptr;  // see kOperatorForceTopic
+  std::mutex operator_force_topic_mutex;
 };
+
+// The ffteleop/operator_force topic of `core`, its type registered and the
+// topic created on the first call; throws DdsError if Fast DDS refuses.
+eprosima::fastdds::dds::Topic* operator_force_topic(ParticipantCore& core);
 
 }  // namespace ffteleop::dds::detail
