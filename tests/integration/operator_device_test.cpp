@@ -78,13 +78,14 @@ TEST_F(OperatorDeviceTest, TheDevicesForceIsAppliedAndADeviceThatStopsLeavesZero
   EXPECT_NEAR(peak, script.ramp_to_n + script.amplitude_n, 0.02 * script.amplitude_n);
 
   // 1. Every command the slave applied at full hold factor carries a force the
-  //    device sent, bit for bit, sampled at most 50 ms before the command was
-  //    stamped (the master forwards the newest sample; on loopback the age is
-  //    a tick or two).
+  //    device sent, bit for bit (the master forwards the newest sample; on
+  //    loopback its age is about a tick).
   const Recording slave_rec = read_recording(path("slave.rec"));
   std::size_t applied = 0, matched = 0, nonzero = 0;
   double worst_age_s = 0.0;
   std::vector<double> ages_s;
+  std::ostringstream unmatched;  // the first few, for the failure message
+  int unmatched_shown = 0;
   for (const SlaveStepEntry& step : slave_rec.slave_steps) {
     if (step.status != SlaveStatus::kActive || step.hold_factor != 1.0 || step.applied.seq == 0) {
       continue;
@@ -93,17 +94,26 @@ TEST_F(OperatorDeviceTest, TheDevicesForceIsAppliedAndADeviceThatStopsLeavesZero
     if (step.applied.force_n == 0.0) continue;  // before the first or after the last sample
     ++nonzero;
     const std::int64_t cmd_ns = step.applied.stamp_ns;
-    // The newest device sample stamped at or before the command with that force.
-    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
-      if (it->stamp_ns > cmd_ns) continue;
+    // A device sample with that force, sampled at most 50 ms before the
+    // command's stamp or 5 ms after it: the master reads its clock at the
+    // start of the tick and takes the device's samples after, so the newest
+    // may be stamped a little later than the command.
+    bool found = false;
+    for (auto it = sent.rbegin(); it != sent.rend() && !found; ++it) {
       const double age_s = static_cast<double>(cmd_ns - it->stamp_ns) * 1e-9;
+      if (age_s < -0.005) continue;
       if (age_s > 0.05) break;
       if (it->force_n == step.applied.force_n) {
+        found = true;
         ++matched;
         worst_age_s = std::max(worst_age_s, age_s);
         ages_s.push_back(age_s);
-        break;
       }
+    }
+    if (!found && unmatched_shown++ < 5) {
+      unmatched.precision(17);
+      unmatched << " [command seq " << step.applied.seq << " stamp " << cmd_ns << " force "
+                << step.applied.force_n << "]";
     }
   }
   std::sort(ages_s.begin(), ages_s.end());
@@ -114,7 +124,7 @@ TEST_F(OperatorDeviceTest, TheDevicesForceIsAppliedAndADeviceThatStopsLeavesZero
             << ", matched to a device sample " << matched << "; sample age at the command: median "
             << median_age_s * 1e3 << " ms, max " << worst_age_s * 1e3 << " ms\n";
   ASSERT_GT(nonzero, static_cast<std::size_t>(0.8 * device_s * 1000));
-  EXPECT_EQ(matched, nonzero);
+  EXPECT_EQ(matched, nonzero) << "unmatched:" << unmatched.str();
 
   // 2. The device stopped: every command stamped later than its last sample
   //    + the stale timeout + 10 ms (a tick, DDS latency and scheduling on a
