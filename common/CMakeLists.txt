@@ -1,4 +1,9 @@
 # Pure core: models, controllers, metrics, simulator. No DDS, threads, clocks.
+# Slave controllers are every source in core/control (a new one is its own
+# files plus its entry in controller_registry.cpp); master_* files there are
+# master-side and listed explicitly.
+file(GLOB FFTELEOP_SLAVE_CONTROLLER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/control/*.cpp)
+list(FILTER FFTELEOP_SLAVE_CONTROLLER_SOURCES EXCLUDE REGEX "/master_[^/]*$")
 add_library(ffteleop_core
   core/model/environment.cpp
   core/model/operator_model.cpp
@@ -6,10 +11,7 @@ add_library(ffteleop_core
   core/model/force_profile_source.cpp
   core/model/external_device_source.cpp
   core/model/command_filter.cpp
-  core/control/rbf_network.cpp
-  core/control/direct_force.cpp
-  core/control/backstepping.cpp
-  core/control/controller_factory.cpp
+  ${FFTELEOP_SLAVE_CONTROLLER_SOURCES}
   core/metrics/metrics.cpp
   core/metrics/claims.cpp
   core/safety/safety_supervisor.cpp

@@ -7,19 +7,19 @@
 #include <exception>
 #include <iostream>
 
+#include "common/core/control/controller_registry.hpp"
+#include "common/core/safety/safety_supervisor.hpp"
+#include "common/core/safety/sample_validator.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "common/core/sim/slave_system.hpp"
 #include "common/edge/cli/program_options.hpp"
 #include "common/edge/cli/scenario_options.hpp"
-#include "common/core/control/controller_factory.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/live/event_monitor.hpp"
 #include "common/edge/record/recording_writer.hpp"
 #include "common/edge/rt/realtime.hpp"
 #include "common/edge/rt/stream_id.hpp"
-#include "common/core/safety/safety_supervisor.hpp"
-#include "common/core/safety/sample_validator.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
-#include "common/core/sim/slave_system.hpp"
 #include "slave/slave_options.hpp"
 
 namespace ffteleop {
@@ -58,8 +58,7 @@ int run(int argc, char** argv) {
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
   const std::int64_t end_ns =
       options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
-  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0,
-                  std::string(controller_name(options.controller)));
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, options.controller);
   rt::PeriodicTimer timer(period_ns);
   while (!rt::stop_requested() && (end_ns == 0 || rt::monotonic_ns() < end_ns)) {
     const int missed = timer.wait();
@@ -129,8 +128,9 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    recording.slave_step({wall_ns, out, applied, state.status, hold_factor,
-                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied), now_ns});
+    DiagnosticValues diagnostics;  // none in FAULT
+    if (!fault) diagnostics.assign(slave.diagnostics(applied));
+    recording.slave_step({wall_ns, out, applied, state.status, hold_factor, diagnostics, now_ns});
     if (fault) continue;  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);

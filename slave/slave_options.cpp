@@ -1,7 +1,8 @@
 #include "slave/slave_options.hpp"
 
-#include "common/edge/live/recording_header.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/edge/live/recording_header.hpp"
 
 namespace ffteleop {
 
@@ -16,27 +17,26 @@ bool SlaveOptions::parse(int argc, char** argv) {
       "simulated robot at the scenario's step (1 kHz), publishes ffteleop/state.\n"
       "Enters SAFE_HOLD when commands stop; returns to ACTIVE when they resume.\n\nOptions");
   options.add_options()("controller", po::value(&controller_text)->default_value(controller_text),
-                        "direct | backstepping | tuning")(
-      "duration", po::value(&duration_s)->default_value(duration_s),
-      "stop after this many seconds (0: run until SIGINT/SIGTERM)");
+                        (controller_registry().joined_names(" | ") + " (the " +
+                         std::string(controller_registry().kind()) + "s registered in this build)")
+                            .c_str())("duration", po::value(&duration_s)->default_value(duration_s),
+                                      "stop after this many seconds (0: run until SIGINT/SIGTERM)");
   scenario_options.add_to(options);
   live.add_to(options, "slave.rec", "slave");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, options, "ffteleop-slave", vm)) return false;
   live.validate();
-  const auto kind = parse_controller_name(controller_text);
-  if (!kind) {
-    throw po::error("--controller " + controller_text +
-                    ": expected direct, backstepping or tuning");
+  if (controller_registry().find(controller_text) == nullptr) {
+    throw po::error("--controller: " + controller_registry().unknown_name_message(controller_text));
   }
   if (duration_s < 0) throw po::error("--duration must be >= 0");
-  controller = *kind;
+  controller = controller_text;
   scenario = scenario_options.resolve();
   return true;
 }
 
 RecordingHeader SlaveOptions::header(int argc, char** argv) const {
-  return make_recording_header("slave", controller_name(controller), scenario, argc, argv);
+  return make_recording_header("slave", controller, scenario, argc, argv);
 }
 
 }  // namespace ffteleop

@@ -37,9 +37,9 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
-std::string metrics_to_json(ControllerKind controller, const std::string& scenario_name,
+std::string metrics_to_json(const std::string& controller, const std::string& scenario_name,
                             const Metrics& m) {
-  std::string out = "{\"controller\": \"" + std::string(controller_name(controller)) + "\"";
+  std::string out = "{\"controller\": " + json_string(controller);
   field(out, "rise_time_s", m.rise_time_s);
   field(out, "puncture_overshoot_mps", m.puncture_overshoot_mps);
   field(out, "impact_force_n", m.impact_force_n);

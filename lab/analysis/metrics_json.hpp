@@ -3,7 +3,6 @@
 
 #include <string>
 
-#include "common/core/control/controller.hpp"
 #include "common/core/metrics/metrics.hpp"
 
 namespace ffteleop {
@@ -11,7 +10,8 @@ namespace ffteleop {
 // `text` as a JSON string literal, quotes included (control characters as \uXXXX).
 std::string json_string(const std::string& text);
 
-std::string metrics_to_json(ControllerKind controller, const std::string& scenario_name,
+// `controller`: its registry name (or, from a recording, the name it stores).
+std::string metrics_to_json(const std::string& controller, const std::string& scenario_name,
                             const Metrics& metrics);
 
 }  // namespace ffteleop

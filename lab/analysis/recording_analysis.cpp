@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "common/core/control/controller.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/config/scenario_proto.hpp"
 #include "lab/analysis/metrics_json.hpp"
@@ -167,7 +167,7 @@ std::vector<TraceRow> slave_trace(const Recording& slave, const Recording* maste
     }
     // The same double the simulator computes for t (integer ns times 1e-9).
     rows.push_back(
-        {static_cast<double>(t_ns) * 1e-9, step.out, step.applied, *sent, step.diagnostics});
+        {static_cast<double>(t_ns) * 1e-9, step.out, step.applied, *sent, step.diagnostics.view()});
   }
   return rows;
 }
@@ -387,10 +387,10 @@ RunAnalysis analyze_run(const RunRecordings& run) {
   }
   const Recording& slave = *run.slave;
   a.controller = slave.header.controller;
-  const std::optional<ControllerKind> kind = parse_controller_name(a.controller);
-  if (!kind) {
-    throw std::runtime_error(slave.path + ": header controller '" + a.controller +
-                             "': expected direct, backstepping or tuning");
+  a.diagnostic_names = slave.header.diagnostic_names;
+  if (controller_registry().find(a.controller) == nullptr) {
+    throw std::runtime_error(slave.path + ": header controller: " +
+                             controller_registry().unknown_name_message(a.controller));
   }
   if (slave.header.scenario_text.empty()) {
     a.warnings.push_back(slave.path + ": header has no scenario: assuming the 'paper' preset");

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "common/core/metrics/metrics.hpp"
-#include "common/edge/record/recording.hpp"
 #include "common/core/scenario/scenario.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/edge/record/recording.hpp"
 
 namespace ffteleop {
 
@@ -141,8 +141,11 @@ struct RunAnalysis {
   std::string controller;  // the slave's header, else the master's
   std::optional<TimeOrigin> origin;
   std::optional<Scenario> scenario;  // the slave's
-  std::vector<TraceRow> trace;       // the slave's trajectory
-  std::optional<Metrics> metrics;    // runs with a slave
+  // The slave's trajectory; each row's diagnostics point into the slave
+  // Recording, which must outlive the rows.
+  std::vector<TraceRow> trace;
+  std::vector<std::string> diagnostic_names;  // of the rows' diagnostics (the slave's header)
+  std::optional<Metrics> metrics;             // runs with a slave
   std::optional<DelayStats> forward_delay, backward_delay, round_trip;
   std::optional<SideSummary> slave_side, master_side;
   std::vector<std::string> warnings;  // one line each, for stderr

@@ -6,41 +6,67 @@
 
 namespace ffteleop {
 
-const char* TraceCsvWriter::header() {
+std::string TraceCsvWriter::header(const std::vector<std::string>& diagnostic_names) {
   // The first seven columns are the public contract; the rest extend it.
-  return "t_s,x_m,xdot_mps,fm_n,fc_n,fd_n,fh_n,"
-         "xddot_mps2,fc_dot_nps,fd_dot_nps,fd_ddot_nps2,fh_dot_nps,fh_ddot_nps2,"
-         "command_seq,phase,s_mps,z_n,alpha_n,p_hat,w_eps_norm,w_alpha_norm,fh_sent_n";
+  std::string h =
+      "t_s,x_m,xdot_mps,fm_n,fc_n,fd_n,fh_n,"
+      "xddot_mps2,fc_dot_nps,fd_dot_nps,fd_ddot_nps2,fh_dot_nps,fh_ddot_nps2,"
+      "command_seq,phase";
+  for (const std::string& name : diagnostic_names) h += "," + name;
+  return h + ",fh_sent_n";
 }
 
 TraceCsvWriter::TraceCsvWriter(const std::string& path) : path_(path), out_(path) {
   if (!out_) throw std::runtime_error(path + ": cannot write trace: " + std::strerror(errno));
-  out_ << header() << '\n';
 }
 
 TraceCsvWriter::~TraceCsvWriter() {
   if (out_.is_open()) out_.close();
 }
 
+void TraceCsvWriter::on_start(std::span<const DiagnosticSpec> diagnostics) {
+  std::vector<std::string> names;
+  for (const DiagnosticSpec& d : diagnostics) names.emplace_back(d.name);
+  set_diagnostic_names(std::move(names));
+}
+
+void TraceCsvWriter::set_diagnostic_names(std::vector<std::string> names) {
+  if (header_written_) throw std::logic_error(path_ + ": trace columns set after the first row");
+  diagnostic_names_ = std::move(names);
+}
+
+void TraceCsvWriter::write_header() {
+  out_ << header(diagnostic_names_) << '\n';
+  header_written_ = true;
+}
+
 void TraceCsvWriter::on_row(const TraceRow& r) {
+  if (!header_written_) write_header();
   // %.9g keeps every sensor reading's significant digits at a third of %.17g's size.
-  char line[640];
-  const int n = std::snprintf(
-      line, sizeof line,
-      "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%llu,%s,%.9g,%.9g,%.9g,"
-      "%.9g,%.9g,%.9g,%.9g\n",
+  char line[1024];
+  int n = std::snprintf(
+      line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%llu,%s",
       r.t_s, r.slave.position_m, r.slave.velocity_mps, r.slave.measured_force_n,
       r.slave.control_force_n, r.slave.desired.force_n, r.applied_command.force_n,
       r.slave.acceleration_mps2, r.slave.control_force_dot_nps, r.slave.desired.force_dot_nps,
       r.slave.desired.force_ddot_nps2, r.applied_command.force_dot_nps,
       r.applied_command.force_ddot_nps2, static_cast<unsigned long long>(r.applied_command.seq),
-      r.applied_command.phase == OperatorPhase::kPush ? "push" : "move", r.controller.s,
-      r.controller.z, r.controller.alpha_n, r.controller.p_hat, r.controller.w_eps_norm,
-      r.controller.w_alpha_norm, r.operator_output.force_n);
+      r.applied_command.phase == OperatorPhase::kPush ? "push" : "move");
+  // One value per declared column: missing values (a recording cut short of
+  // them) are empty cells, extra ones are dropped.
+  for (std::size_t i = 0; i < diagnostic_names_.size(); ++i) {
+    if (i < r.diagnostics.size()) {
+      n += std::snprintf(line + n, sizeof line - n, ",%.9g", r.diagnostics[i]);
+    } else {
+      n += std::snprintf(line + n, sizeof line - n, ",");
+    }
+  }
+  n += std::snprintf(line + n, sizeof line - n, ",%.9g\n", r.operator_output.force_n);
   out_.write(line, n);
 }
 
 void TraceCsvWriter::close() {
+  if (!header_written_) write_header();
   out_.close();
   if (out_.fail()) throw std::runtime_error(path_ + ": writing the trace failed");
 }

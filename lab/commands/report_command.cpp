@@ -13,14 +13,14 @@
 
 #include "common/core/control/controller.hpp"
 #include "common/edge/record/recording_reader.hpp"
-#include "lab/report/figures.hpp"
-#include "lab/report/html_report.hpp"
 #include "lab/analysis/metrics_json.hpp"
 #include "lab/analysis/recording_analysis.hpp"
+#include "lab/analysis/trace_csv.hpp"
+#include "lab/report/figures.hpp"
+#include "lab/report/html_report.hpp"
 #include "lab/report/recording_report.hpp"
 #include "lab/report/report.hpp"
 #include "lab/report/sweep_report.hpp"
-#include "lab/analysis/trace_csv.hpp"
 
 namespace ffteleop {
 
@@ -223,11 +223,10 @@ int report_recordings(const ReportOptions& o) {
       entry.trace_csv = "trace-" + labels[i] + ".csv";
       trace_paths[i] = (dir / entry.trace_csv).string();
       TraceCsvWriter trace(trace_paths[i]);
+      trace.set_diagnostic_names(a.diagnostic_names);
       for (const TraceRow& row : a.trace) trace.on_row(row);
       trace.close();
-      metrics_lines +=
-          metrics_to_json(*parse_controller_name(a.controller), a.scenario->name, *a.metrics) +
-          "\n";
+      metrics_lines += metrics_to_json(a.controller, a.scenario->name, *a.metrics) + "\n";
       if (!a.trace.empty()) {
         traces.push_back({labels[i], trace_paths[i]});
         if (plot_scenario == nullptr) plot_scenario = &*a.scenario;

@@ -8,13 +8,13 @@
 #include <fstream>
 #include <iostream>
 
-#include "common/edge/cli/scenario_options.hpp"
-#include "common/core/control/controller.hpp"
-#include "common/edge/config/scenario_io.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "lab/live/link_impairments.hpp"
-#include "lab/report/live_report.hpp"
 #include "lab/live/live_run.hpp"
+#include "lab/report/live_report.hpp"
 
 namespace ffteleop {
 
@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct RunSettings {
-  std::vector<ControllerKind> controllers;
+  std::vector<std::string> controllers;  // registry names
   std::string out_dir;
   LiveSettings live;
 };
@@ -46,9 +46,9 @@ int run_run_command(int argc, char** argv) {
       "same impairments.\n\nOptions");
   options.add_options()("help,h", "show this help")(
       "controller", po::value(&controller)->default_value(controller),
-      "direct | backstepping | tuning | all")(
-      "out", po::value(&settings.out_dir)->default_value(settings.out_dir),
-      "output directory (recordings, logs, report)")(
+      controller_choices().c_str())("out",
+                                    po::value(&settings.out_dir)->default_value(settings.out_dir),
+                                    "output directory (recordings, logs, report)")(
       "domain", po::value(&settings.live.domain_id)->default_value(settings.live.domain_id),
       "DDS domain of the master side (with netem the slave side is DOMAIN + 1)")(
       "netem-forward", po::value<std::string>(),
@@ -70,14 +70,10 @@ int run_run_command(int argc, char** argv) {
   }
   po::notify(vm);
   plot = vm.count("no-plot") == 0;
-  if (controller == "all") {
-    settings.controllers = {ControllerKind::kDirect, ControllerKind::kBackstepping,
-                            ControllerKind::kTuning};
-  } else if (auto kind = parse_controller_name(controller)) {
-    settings.controllers = {*kind};
-  } else {
-    throw po::error("--controller " + controller +
-                    ": expected direct, backstepping, tuning or all");
+  try {
+    settings.controllers = resolve_controller_names(controller);
+  } catch (const std::invalid_argument& error) {
+    throw po::error("--controller: " + std::string(error.what()));
   }
   Scenario scenario = scenario_options.resolve();
   if (vm.count("no-netem")) {
@@ -96,10 +92,9 @@ int run_run_command(int argc, char** argv) {
 
   ProcessGroup group;
   std::vector<LiveRun> runs;
-  for (ControllerKind kind : settings.controllers) {
-    runs.push_back(run_live(settings.live, scenario, kind,
-                            (fs::path(settings.out_dir) / "live" / controller_name(kind)).string(),
-                            group));
+  for (const std::string& name : settings.controllers) {
+    runs.push_back(run_live(settings.live, scenario, name,
+                            (fs::path(settings.out_dir) / "live" / name).string(), group));
   }
   const LiveReport report =
       write_live_report(settings.out_dir, scenario, settings.live.link, runs, plot);

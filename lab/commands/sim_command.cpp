@@ -7,17 +7,17 @@
 #include <optional>
 #include <vector>
 
-#include "common/edge/cli/scenario_options.hpp"
-#include "common/core/control/controller.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/metrics/claims.hpp"
-#include "common/edge/config/scenario_io.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/edge/cli/scenario_options.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "lab/analysis/metrics_json.hpp"
+#include "lab/analysis/trace_csv.hpp"
+#include "lab/live/link_impairments.hpp"
 #include "lab/report/figures.hpp"
 #include "lab/report/html_report.hpp"
-#include "lab/live/link_impairments.hpp"
-#include "lab/analysis/metrics_json.hpp"
 #include "lab/report/report.hpp"
-#include "lab/analysis/trace_csv.hpp"
 
 namespace ffteleop {
 
@@ -26,28 +26,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr ControllerKind kAllControllers[] = {
-    ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning};
-
-std::vector<ControllerKind> parse_controllers(const std::string& name) {
-  if (name == "all") return {std::begin(kAllControllers), std::end(kAllControllers)};
-  if (auto kind = parse_controller_name(name)) return {*kind};
-  throw po::error("--controller " + name + ": expected direct, backstepping, tuning or all");
+std::vector<std::string> parse_controllers(const std::string& name) {
+  try {
+    return resolve_controller_names(name);
+  } catch (const std::invalid_argument& error) {
+    throw po::error("--controller: " + std::string(error.what()));
+  }
 }
 
 // With several controllers, FILE.csv becomes FILE-<controller>.csv.
-std::string trace_path_for(const std::string& path, ControllerKind kind, bool several) {
+std::string trace_path_for(const std::string& path, const std::string& controller, bool several) {
   if (!several || path.empty()) return path;  // no --trace: no file (not "-<controller>")
   const fs::path p(path);
-  return (p.parent_path() /
-          (p.stem().string() + "-" + std::string(controller_name(kind)) + p.extension().string()))
+  return (p.parent_path() / (p.stem().string() + "-" + controller + p.extension().string()))
       .string();
 }
 
-SimulationResult simulate(const Scenario& scenario, ControllerKind kind,
+SimulationResult simulate(const Scenario& scenario, const std::string& controller,
                           const std::string& trace_path,
                           const std::optional<LinkImpairments>& link) {
-  Simulator simulator(scenario, kind, offline_links(scenario, link));
+  Simulator simulator(scenario, controller, offline_links(scenario, link));
   if (trace_path.empty()) return simulator.run();
   TraceCsvWriter trace(trace_path);
   SimulationResult result = simulator.run(&trace);
@@ -71,14 +69,14 @@ void print_human(const Scenario& scenario, const SimulationResult& r) {
   std::printf(
       "%-13s rise %s s | overshoot %s mm/s | impact %s mN | settle %s s (20%%: %s s) | TV %s mN "
       "| max|Fc'| %s mN/s%s  [%s]\n",
-      std::string(controller_name(r.controller)).c_str(), show(m.rise_time_s, 1),
-      show(m.puncture_overshoot_mps, 1e3), show(m.impact_force_n, 1e3),
-      show(m.collision_settling_s, 1), show(m.collision_settling_20_s, 1),
-      show(m.control_tv_n, 1e3), show(m.max_abs_fc_dot_nps, 1e3),
-      m.finite ? "" : "  DIVERGED (non-finite state)", scenario.name.c_str());
+      r.controller.c_str(), show(m.rise_time_s, 1), show(m.puncture_overshoot_mps, 1e3),
+      show(m.impact_force_n, 1e3), show(m.collision_settling_s, 1),
+      show(m.collision_settling_20_s, 1), show(m.control_tv_n, 1e3),
+      show(m.max_abs_fc_dot_nps, 1e3), m.finite ? "" : "  DIVERGED (non-finite state)",
+      scenario.name.c_str());
 }
 
-// Runs A, B and C for one configuration into dir/<label>/ with traces and figures.
+// Runs every registered controller for one configuration into dir/<label>/ with traces and figures.
 ConfigurationResult run_configuration(const std::string& report_dir, std::string label,
                                       std::string rationale, const Scenario& scenario,
                                       const Scenario& literal,
@@ -92,14 +90,11 @@ ConfigurationResult run_configuration(const std::string& report_dir, std::string
   const fs::path dir = fs::path(report_dir) / c.label;
   fs::create_directories(dir);
   std::vector<LabeledTrace> traces;
-  for (ControllerKind kind : kAllControllers) {
-    const std::string name(controller_name(kind));
+  for (const std::string& name : controller_registry().names()) {
     const std::string trace = (dir / ("trace-" + name + ".csv")).string();
-    const SimulationResult r = simulate(scenario, kind, trace, link);
+    const SimulationResult r = simulate(scenario, name, trace, link);
     print_human(scenario, r);
-    (kind == ControllerKind::kDirect         ? c.metrics.direct
-     : kind == ControllerKind::kBackstepping ? c.metrics.backstepping
-                                             : c.metrics.tuning) = r.metrics;
+    c.metrics.put(name, r.metrics);
     traces.push_back({name, trace});
   }
   for (const std::string& file : plot_figures(dir.string(), traces, scenario, c.label)) {
@@ -125,14 +120,14 @@ int run_sim_command(int argc, char** argv) {
       "operator, channels, controllers and plant as the live executables.\n\nOptions");
   options.add_options()("help,h", "show this help")(
       "controller", po::value(&controller)->default_value(controller),
-      "direct | backstepping | tuning | all")(
+      controller_choices().c_str())(
       "trace", po::value(&trace_path),
       "write the slave trajectory as CSV (several controllers: FILE-<controller>.csv)")(
       "json", po::bool_switch(&json), "print one JSON metrics object per controller")(
       "plot", po::value(&plot_dir), "write paper-style figures (PNG) into DIR")(
       "report", po::value(&report_dir),
       "write DIR/report.md: claim table, metrics and figures for the configured scenario "
-      "and paper-calibrated (runs all three controllers)")(
+      "and paper-calibrated (runs every registered controller)")(
       "netem-forward", po::value(&netem_forward),
       "master -> slave through the netem engine with this spec or schedule (docs/interfaces.md), "
       "e.g. 'delay 100ms 10ms distribution normal loss 5%'; the other direction, if not "
@@ -153,7 +148,7 @@ int run_sim_command(int argc, char** argv) {
     std::cout << to_text(scenario);
     return 0;
   }
-  const std::vector<ControllerKind> controllers = parse_controllers(controller);
+  const std::vector<std::string> controllers = parse_controllers(controller);
   std::optional<LinkImpairments> link;
   if (vm.count("netem-forward") || vm.count("netem-backward")) {
     link = link_impairments(
@@ -162,8 +157,8 @@ int run_sim_command(int argc, char** argv) {
   }
 
   if (!report_dir.empty()) {
-    if (controllers.size() != 3) {
-      throw po::error("--report compares all three controllers: use --controller all");
+    if (controllers.size() != controller_registry().entries().size()) {
+      throw po::error("--report compares every registered controller: use --controller all");
     }
     const Scenario literal = preset_scenario("paper");
     std::vector<ConfigurationResult> configurations;
@@ -196,19 +191,18 @@ int run_sim_command(int argc, char** argv) {
     fs::create_directories(plot_dir);
     plot_trace_dir = plot_dir;
   }
-  for (ControllerKind kind : controllers) {
-    std::string path = trace_path_for(trace_path, kind, controllers.size() > 1);
+  for (const std::string& name : controllers) {
+    std::string path = trace_path_for(trace_path, name, controllers.size() > 1);
     if (path.empty() && !plot_trace_dir.empty()) {
-      path = (fs::path(plot_trace_dir) / ("trace-" + std::string(controller_name(kind)) + ".csv"))
-                 .string();
+      path = (fs::path(plot_trace_dir) / ("trace-" + name + ".csv")).string();
     }
-    const SimulationResult r = simulate(scenario, kind, path, link);
+    const SimulationResult r = simulate(scenario, name, path, link);
     if (json) {
-      std::cout << metrics_to_json(kind, scenario.name, r.metrics) << "\n";
+      std::cout << metrics_to_json(name, scenario.name, r.metrics) << "\n";
     } else {
       print_human(scenario, r);
     }
-    if (!path.empty()) traces.push_back({std::string(controller_name(kind)), path});
+    if (!path.empty()) traces.push_back({name, path});
   }
   if (!plot_dir.empty()) {
     for (const std::string& file : plot_figures(plot_dir, traces, scenario, scenario.name)) {

@@ -23,16 +23,16 @@ std::string sibling_executable(const std::string& name) {
 
 }  // namespace
 
-LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, ControllerKind kind,
-                 const std::string& out_dir, ProcessGroup& group) {
-  const std::string name(controller_name(kind));
+LiveRun run_live(const LiveSettings& settings, const Scenario& scenario,
+                 const std::string& controller, const std::string& out_dir, ProcessGroup& group) {
+  const std::string& name = controller;
   const fs::path dir(out_dir);
   fs::create_directories(dir);
   const std::string config = (dir / "scenario.pbtxt").string();
   std::ofstream(config) << to_text(scenario);
 
   LiveRun run;
-  run.controller = kind;
+  run.controller = controller;
   run.slave_recording = (dir / "slave.rec").string();
   run.master_recording = (dir / "master.rec").string();
   // The folder is this run's: recordings left there by an earlier or

@@ -10,8 +10,8 @@
 #include "common/core/control/controller.hpp"
 #include "common/core/scenario/scenario.hpp"
 #include "lab/live/link_impairments.hpp"
-#include "lab/report/live_report.hpp"
 #include "lab/live/process_group.hpp"
+#include "lab/report/live_report.hpp"
 
 namespace ffteleop {
 
@@ -28,7 +28,7 @@ struct LiveSettings {
 // folder) are removed first.
 // Throws std::runtime_error when a child fails (its last line and log named),
 // the run overruns, or the group is interrupted (every child stopped first).
-LiveRun run_live(const LiveSettings& settings, const Scenario& scenario, ControllerKind kind,
-                 const std::string& dir, ProcessGroup& group);
+LiveRun run_live(const LiveSettings& settings, const Scenario& scenario,
+                 const std::string& controller, const std::string& dir, ProcessGroup& group);
 
 }  // namespace ffteleop

@@ -8,15 +8,15 @@
 #include <sstream>
 
 #include "common/core/metrics/claims.hpp"
-#include "common/edge/record/recording_reader.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/edge/record/recording_reader.hpp"
 #include "ffteleop/version.hpp"
-#include "lab/report/figures.hpp"
-#include "lab/report/html_report.hpp"
 #include "lab/analysis/metrics_json.hpp"
 #include "lab/analysis/recording_analysis.hpp"
-#include "lab/report/report.hpp"
 #include "lab/analysis/trace_csv.hpp"
+#include "lab/report/figures.hpp"
+#include "lab/report/html_report.hpp"
+#include "lab/report/report.hpp"
 
 namespace ffteleop {
 
@@ -79,12 +79,6 @@ std::string netem_stats_markdown(const std::string& path) {
          json + "\n```\n\n";
 }
 
-Metrics& slot(ControllerMetrics& m, ControllerKind kind) {
-  return kind == ControllerKind::kDirect         ? m.direct
-         : kind == ControllerKind::kBackstepping ? m.backstepping
-                                                 : m.tuning;
-}
-
 }  // namespace
 
 LiveReport write_live_report(const std::string& out_dir, const Scenario& scenario,
@@ -111,7 +105,7 @@ LiveReport write_live_report(const std::string& out_dir, const Scenario& scenari
   std::vector<LabeledTrace> traces;
   std::ofstream jsonl(fs::path(out_dir) / "metrics.jsonl");
   for (const LiveRun& run : runs) {
-    const std::string name(controller_name(run.controller));
+    const std::string& name = run.controller;
     std::vector<Recording> recordings;
     recordings.push_back(read_recording(run.master_recording));
     recordings.push_back(read_recording(run.slave_recording));
@@ -121,14 +115,15 @@ LiveReport write_live_report(const std::string& out_dir, const Scenario& scenari
     if (!a.metrics) throw std::runtime_error(name + ": the slave recording has no trajectory");
     const Metrics offline =
         Simulator(scenario, run.controller, offline_links(scenario, link)).run().metrics;
-    slot(live_all, run.controller) = *a.metrics;
-    slot(offline_all, run.controller) = offline;
+    live_all.put(run.controller, *a.metrics);
+    offline_all.put(run.controller, offline);
     jsonl << metrics_to_json(run.controller, scenario.name + " (live)", *a.metrics) << "\n"
           << metrics_to_json(run.controller, scenario.name + " (offline)", offline) << "\n";
 
     const fs::path dir = fs::path(out_dir) / "live" / name;
     const std::string trace_path = (dir / "trace.csv").string();
     TraceCsvWriter trace(trace_path);
+    trace.set_diagnostic_names(a.diagnostic_names);
     for (const TraceRow& row : a.trace) trace.on_row(row);
     trace.close();
     traces.push_back({name, trace_path});
@@ -159,7 +154,7 @@ LiveReport write_live_report(const std::string& out_dir, const Scenario& scenari
     }
   }
   LiveReport report;
-  if (runs.size() == 3) {
+  if (has_paper_roles(live_all)) {
     std::vector<ConfigurationResult> columns(2);
     columns[0].label = scenario.name + " offline";
     columns[0].metrics = offline_all;

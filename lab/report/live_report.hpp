@@ -7,14 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "common/core/control/controller.hpp"
 #include "common/core/scenario/scenario.hpp"
 #include "lab/live/link_impairments.hpp"
 
 namespace ffteleop {
 
 struct LiveRun {
-  ControllerKind controller = ControllerKind::kTuning;
+  std::string controller;  // registry name
   std::string slave_recording;
   std::string master_recording;
   std::string netem_stats;  // ffteleop-netem's --stats-json; empty without netem
@@ -23,7 +22,7 @@ struct LiveRun {
 struct LiveReport {
   std::string path;         // out_dir/report.md
   std::string html_path;    // out_dir/report.html (lab/report/html_report.hpp)
-  std::string claim_table;  // offline and live side by side (markdown); empty unless all three
+  std::string claim_table;  // offline and live side by side (markdown); empty unless A, B, C ran
 };
 
 // Writes out_dir/report.md and report.html (and traces, figures, metrics.jsonl).

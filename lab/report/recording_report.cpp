@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "common/core/control/controller.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/metrics/claims.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "ffteleop/version.hpp"
@@ -137,20 +137,22 @@ std::string side_text(const SideSummary& s, bool slave) {
 
 void claims_section(std::ostringstream& md, const RecordingReportInput& input) {
   md << "## The paper's claims\n\n";
-  std::map<ControllerKind, const RunAnalysis*> first;
+  // The claims compare the controllers playing the paper's roles (the registry's paper_role).
+  std::map<std::string, const RunAnalysis*> first;
   std::vector<std::string> duplicates;
   for (const RecordingReportRun& run : input.runs) {
     const RunAnalysis& a = *run.analysis;
     if (!a.metrics || !a.scenario) continue;
-    const std::optional<ControllerKind> kind = parse_controller_name(a.controller);
-    if (!kind) continue;
-    if (!first.emplace(*kind, &a).second) duplicates.push_back(run.label);
+    if (controller_registry().find(a.controller) == nullptr) continue;
+    if (!first.emplace(a.controller, &a).second) duplicates.push_back(run.label);
   }
-  const ControllerKind kinds[] = {ControllerKind::kDirect, ControllerKind::kBackstepping,
-                                  ControllerKind::kTuning};
+  std::vector<std::string> kinds;
   std::vector<std::string> missing;
-  for (const ControllerKind k : kinds) {
-    if (first.count(k) == 0) missing.push_back("`" + std::string(controller_name(k)) + "`");
+  for (const char* role : {"A", "B", "C"}) {
+    const ControllerEntry* e = controller_for_role(role);
+    const std::string name = e ? std::string(e->name) : std::string("(role ") + role + ")";
+    kinds.push_back(name);
+    if (first.count(name) == 0) missing.push_back("`" + name + "`");
   }
   if (!missing.empty()) {
     md << "No claim table: the claims (paper §V) compare tuning functions (C) with direct force "
@@ -158,25 +160,25 @@ void claims_section(std::ostringstream& md, const RecordingReportInput& input) {
     for (std::size_t i = 0; i < missing.size(); ++i) {
       md << (i == 0 ? "" : i + 1 == missing.size() ? " and " : ", ") << missing[i];
     }
-    md << ". Record all three (e.g. `ffteleop run --controller all`) and pass every slave "
+    md << ". Record them (e.g. `ffteleop run --controller all`) and pass every slave "
           "recording.\n\n";
     return;
   }
-  const Scenario& scenario = *first.at(ControllerKind::kTuning)->scenario;
+  const Scenario& scenario = *first.at(kinds[2])->scenario;
   const std::string text = to_text(scenario);
-  for (const ControllerKind k : kinds) {
+  for (const std::string& k : kinds) {
     if (to_text(*first.at(k)->scenario) != text) {
-      md << "No claim table: the recordings of `direct`, `backstepping` and `tuning` ran "
-            "different scenarios (see below), and the claims compare the controllers on one.\n\n";
+      md << "No claim table: the recordings of `" << kinds[0] << "`, `" << kinds[1] << "` and `"
+         << kinds[2]
+         << "` ran different scenarios (see below), and the claims compare the controllers on "
+            "one.\n\n";
       return;
     }
   }
   ConfigurationResult c;
   c.label = scenario.name + " live";
   c.changes = scenario_changes(scenario, preset_scenario("paper"));
-  c.metrics.direct = *first.at(ControllerKind::kDirect)->metrics;
-  c.metrics.backstepping = *first.at(ControllerKind::kBackstepping)->metrics;
-  c.metrics.tuning = *first.at(ControllerKind::kTuning)->metrics;
+  for (const std::string& k : kinds) c.metrics.put(k, *first.at(k)->metrics);
   md << claim_table_markdown({c}) << "\n";
   if (c.changes.empty()) {
     md << "The recordings ran the literal configuration (the `paper` preset).\n\n";

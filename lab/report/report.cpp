@@ -10,6 +10,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/core/control/controller_registry.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "ffteleop/version.hpp"
 
@@ -61,13 +62,21 @@ std::string metric_cell(const Metrics& m, const MetricRow& row) {
 
 std::string metrics_table(const ControllerMetrics& m) {
   std::ostringstream out;
-  out << "| metric | unit | direct (A) | backstepping w/o TF (B) | tuning functions (C) |\n"
-      << "|---|---|---|---|---|\n";
-  for (const MetricRow& row : kMetricRows) {
-    out << "| `" << row.name << "` | " << row.unit << " | " << metric_cell(m.direct, row) << " | "
-        << metric_cell(m.backstepping, row) << " | " << metric_cell(m.tuning, row) << " |\n";
+  out << "| metric | unit |";
+  for (const NamedMetrics& r : m.runs) {
+    const ControllerEntry* e = controller_registry().find(r.controller);
+    out << " " << r.controller
+        << (e && !e->paper_role.empty() ? " (" + std::string(e->paper_role) + ")" : "") << " |";
   }
-  if (!m.direct.finite || !m.backstepping.finite || !m.tuning.finite) {
+  out << "\n|---|---|";
+  for (std::size_t i = 0; i < m.runs.size(); ++i) out << "---|";
+  out << "\n";
+  for (const MetricRow& row : kMetricRows) {
+    out << "| `" << row.name << "` | " << row.unit << " |";
+    for (const NamedMetrics& r : m.runs) out << " " << metric_cell(r.metrics, row) << " |";
+    out << "\n";
+  }
+  if (!m.all_finite()) {
     out << "\nA run produced non-finite values and was stopped: its metrics cover only the "
            "time before.\n";
   }
@@ -182,7 +191,8 @@ std::string claim_table_markdown(const std::vector<ConfigurationResult>& configu
     for (const auto& column : checks) out << " " << claim_cell(column[row]) << " |";
     out << "\n";
   }
-  out << "\nRatios are C / baseline of the metric (rise time: C's value in seconds); lower is "
+  out << "\nThe paper's roles: " << claim_roles_text() << ".";
+  out << " Ratios are C / baseline of the metric (rise time: C's value in seconds); lower is "
          "better. *reproduced*: within ±"
       << kRatioTolerance
       << " of the paper's ratio (smoothness: C / baseline ≤ 1 + that; rise time: C fastest and "

@@ -52,8 +52,7 @@ std::string points_section(const Experiment& e, std::size_t points) {
   std::string out = "## Points\n\n";
   out += std::to_string(points) + " points: every combination of the axes' values with each of ";
   for (std::size_t i = 0; i < e.controllers.size(); ++i) {
-    out += (i == 0 ? "" : ", ") + std::string("`") +
-           std::string(controller_name(e.controllers[i])) + "`";
+    out += (i == 0 ? "" : ", ") + std::string("`") + e.controllers[i] + "`";
   }
   out += ", on the preset `" + e.preset + "` with the file's changes.\n\n";
   for (const SweepAxis& axis : e.axes) {

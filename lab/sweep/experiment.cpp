@@ -198,21 +198,19 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
 
   for (int i = 0; i < proto.controllers_size(); ++i) {
     const std::string& name = proto.controllers(i);
-    const auto kind = parse_controller_name(name);
-    if (!kind) {
+    if (controller_registry().find(name) == nullptr) {
       fail(where.at({{"controllers", i}}),
-           "controllers = \"" + name + "\": expected direct, backstepping or tuning");
+           "controllers = \"" + name + "\": " + controller_registry().unknown_name_message(name));
     }
-    for (ControllerKind seen : e.controllers) {
-      if (seen == *kind) {
+    for (const std::string& seen : e.controllers) {
+      if (seen == name) {
         fail(where.at({{"controllers", i}}), "controllers = \"" + name + "\": given twice");
       }
     }
-    e.controllers.push_back(*kind);
+    e.controllers.push_back(name);
   }
   if (e.controllers.empty()) {
-    e.controllers = {ControllerKind::kDirect, ControllerKind::kBackstepping,
-                     ControllerKind::kTuning};
+    e.controllers = controller_registry().names();
   }
 
   std::set<std::string> targeted_fields;
@@ -379,14 +377,14 @@ std::vector<SweepPoint> expand_points(const Experiment& e) {
                                                  "'" + where_axes() + ": " + message);
       }
     }
-    for (ControllerKind kind : e.controllers) {
+    for (const std::string& name : e.controllers) {
       SweepPoint p;
       p.index = points.size();
-      p.controller = kind;
+      p.controller = name;
       p.axis_values = values;
       p.scenario = scenario;
       p.link = link;
-      p.key = std::string(controller_name(kind)) + description;
+      p.key = name + description;
       std::uint64_t hash = 14695981039346656037ULL;
       hash = fnv1a(hash, kVersion);
       hash = fnv1a(hash, p.key);

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/core/control/controller.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/scenario/scenario.hpp"
 #include "lab/live/link_impairments.hpp"
 
@@ -30,9 +30,9 @@ struct SweepAxis {
 };
 
 struct SweepPoint {
-  std::size_t index = 0;  // position in expand_points()' order
-  ControllerKind controller = ControllerKind::kTuning;
-  std::vector<double> axis_values;  // one per axis, in the experiment's order
+  std::size_t index = 0;              // position in expand_points()' order
+  std::string controller = "tuning";  // a name in the controller registry
+  std::vector<double> axis_values;    // one per axis, in the experiment's order
   Scenario scenario;
   std::optional<LinkImpairments> link;  // nullopt: the scenario's constant delays
   // Identifies the point across reruns: "tuning|round_trip_delay_s=0.2".
@@ -45,11 +45,11 @@ struct SweepPoint {
 
 struct Experiment {
   std::string name;
-  std::string path;    // the file it was read from
-  std::string preset;  // "paper" or "paper-calibrated"
-  Scenario scenario;   // the preset with the file's changes
-  std::vector<ControllerKind> controllers;
-  std::optional<std::string> forward;  // spec templates ({axis} placeholders)
+  std::string path;                      // the file it was read from
+  std::string preset;                    // "paper" or "paper-calibrated"
+  Scenario scenario;                     // the preset with the file's changes
+  std::vector<std::string> controllers;  // registry names; none given: all, in registry order
+  std::optional<std::string> forward;    // spec templates ({axis} placeholders)
   std::optional<std::string> backward;
   std::string forward_where, backward_where;
   std::vector<SweepAxis> axes;

@@ -147,7 +147,7 @@ std::vector<SweepTable::Cell> SweepTable::cells(const SweepPoint& p, const Sweep
   std::vector<Cell> c;
   c.push_back({"key", p.key});
   c.push_back({"digest", p.digest});
-  c.push_back({"controller", std::string(controller_name(p.controller))});
+  c.push_back({"controller", p.controller});
   for (std::size_t i = 0; i < experiment_->axes.size(); ++i) {
     c.push_back({experiment_->axes[i].name, p.axis_values[i]});
   }

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "common/core/control/controller_factory.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/model/operator_model.hpp"
 #include "common/core/sim/simulator.hpp"
 #include "common/core/sim/slave_system.hpp"
@@ -22,7 +22,7 @@ double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(
 // first seconds (in the tissue), with the command the operator produces.
 void BM_TuningStep(benchmark::State& state) {
   const Scenario scenario;
-  SlaveSystem slave(scenario, make_controller(ControllerKind::kTuning, scenario));
+  SlaveSystem slave(scenario, make_controller("tuning", scenario));
   const OperatorModel op(scenario.operator_model);
   OperatorState op_state = op.initial_state();
   const double dt = scenario.simulation.step_s;
@@ -48,8 +48,8 @@ void BM_TuningStep(benchmark::State& state) {
 BENCHMARK(BM_TuningStep)->ComputeStatistics("min", fastest);
 
 void BM_PaperRun(benchmark::State& state) {
-  const auto kind = static_cast<ControllerKind>(state.range(0));
-  state.SetLabel(std::string(controller_name(kind)));
+  const std::string kind(controller_registry().entries()[state.range(0)].name);
+  state.SetLabel(kind);
   const Scenario scenario;
   for (auto _ : state) {
     SimulationResult r = Simulator(scenario, kind).run();
@@ -57,18 +57,15 @@ void BM_PaperRun(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PaperRun)
-    ->Arg(static_cast<int>(ControllerKind::kDirect))
-    ->Arg(static_cast<int>(ControllerKind::kBackstepping))
-    ->Arg(static_cast<int>(ControllerKind::kTuning))
+    ->DenseRange(0, static_cast<int>(controller_registry().entries().size()) - 1)
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", fastest);
 
-// The three runs back to back, the figure the target is stated for.
+// The paper's three runs back to back, the figure the target is stated for.
 void BM_PaperRunAllThree(benchmark::State& state) {
   const Scenario scenario;
   for (auto _ : state) {
-    for (ControllerKind kind :
-         {ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning}) {
+    for (const char* kind : {"direct", "backstepping", "tuning"}) {
       SimulationResult r = Simulator(scenario, kind).run();
       benchmark::DoNotOptimize(r);
     }

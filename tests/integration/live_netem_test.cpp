@@ -9,11 +9,11 @@
 #include <fstream>
 #include <numeric>
 
-#include "common/edge/record/recording_reader.hpp"
-#include "common/edge/config/scenario_io.hpp"
 #include "common/core/sim/simulator.hpp"
-#include "lab/live/link_impairments.hpp"
+#include "common/edge/config/scenario_io.hpp"
+#include "common/edge/record/recording_reader.hpp"
 #include "lab/analysis/recording_analysis.hpp"
+#include "lab/live/link_impairments.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"
@@ -116,9 +116,7 @@ TEST_F(LiveNetemTest, PaperScenarioThroughNetemMatchesTheOfflineSimulatorWithThe
     ASSERT_TRUE(r.analysis.metrics.has_value());
     const Metrics& live = *r.analysis.metrics;
     const Metrics offline =
-        Simulator(scenario, *parse_controller_name(controller), offline_links(scenario, link))
-            .run()
-            .metrics;
+        Simulator(scenario, controller, offline_links(scenario, link)).run().metrics;
     // The zero-delay test's tolerances (live_test.cpp), but for the impact
     // force: with a 0.2 s round trip it depends on sub-millisecond timing.
     // Live, each hop adds ~0.2 ms of transport and up to a period of loop

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <map>
 
+#include "common/core/sim/simulator.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
 #include "common/edge/rt/realtime.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
 #include "lab/analysis/recording_analysis.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
@@ -236,8 +236,7 @@ TEST_F(LiveTest, PaperScenarioWithoutAddedDelayMatchesTheOfflineSimulator) {
     const RunAnalysis a = analyze_run({&recs[0], &recs[1]});
     ASSERT_TRUE(a.metrics.has_value());
     const Metrics& live = *a.metrics;
-    const Metrics offline =
-        Simulator(offline_scenario, *parse_controller_name(controller)).run().metrics;
+    const Metrics offline = Simulator(offline_scenario, controller).run().metrics;
     // Tolerances: live adds ~0.1 ms of transport and up to a period of loop
     // phase to the 0-delay loop, and VM hiccups can cost a safe hold.
     auto near = [](const char* what, const std::optional<double>& l, const std::optional<double>& o,

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "common/core/control/controller.hpp"
+#include "common/core/control/controller_registry.hpp"
+#include "common/core/sim/simulator.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/live/recording_header.hpp"
 #include "common/edge/record/recording_writer.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
 
 namespace {
 
@@ -26,10 +26,24 @@ namespace fs = std::filesystem;
 
 constexpr std::int64_t kMs = 1'000'000;
 
+// Keeps every row; a row's diagnostics are valid only during on_row(), so
+// they are copied, and the rows point at the copies once the run is over.
 class CollectRows final : public TraceObserver {
  public:
-  void on_row(const TraceRow& row) override { rows.push_back(row); }
+  void on_start(std::span<const DiagnosticSpec> specs) override {
+    for (const DiagnosticSpec& d : specs) names.emplace_back(d.name);
+  }
+  void on_row(const TraceRow& row) override {
+    rows.push_back(row);
+    values.emplace_back();
+    values.back().assign(row.diagnostics);
+  }
+  void finish() {
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i].diagnostics = values[i].view();
+  }
   std::vector<TraceRow> rows;
+  std::vector<DiagnosticValues> values;
+  std::vector<std::string> names;
 };
 
 // 0 .. 0.9 ms, the same for the same (k, salt), spread over the range.
@@ -50,9 +64,9 @@ RecordingHeader header(const char* role, const std::string& controller, const Sc
 }
 
 // t0: the stamp of the master's command seq 1.
-void write_pair(const fs::path& dir, const Scenario& scenario, ControllerKind kind,
+void write_pair(const fs::path& dir, const Scenario& scenario, const std::string& kind,
                 std::int64_t t0) {
-  const std::string name(controller_name(kind));
+  const std::string& name = kind;
   fs::create_directories(dir);
   const std::string config = (dir / "scenario.pbtxt").string();
   std::ofstream(config) << to_text(scenario);
@@ -61,6 +75,7 @@ void write_pair(const fs::path& dir, const Scenario& scenario, ControllerKind ki
 
   CollectRows collected;
   Simulator(scenario, kind).run(&collected);
+  collected.finish();
 
   RecordingWriterOptions sync;
   sync.synchronous = true;
@@ -98,7 +113,7 @@ void write_pair(const fs::path& dir, const Scenario& scenario, ControllerKind ki
       slave.command_received({applied, reception - kMs / 10, reception, true});
       last_applied = applied.seq;
     }
-    slave.slave_step({now, row.slave, applied, SlaveStatus::kActive, 1.0, row.controller});
+    slave.slave_step({now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k]});
     SlaveState state;
     state.seq = k + 1;
     state.stamp_ns = now + 50'000;  // published right after the step
@@ -135,9 +150,8 @@ int main(int argc, char** argv) {
                    "environment.wall_position_m=0.009", "operator_model.contact_position_m=0.009"});
     // One run after another, a minute apart, as `ffteleop run --controller all` does them.
     std::int64_t start = 1'765'000'000'000'000'000;
-    for (const ControllerKind kind :
-         {ControllerKind::kDirect, ControllerKind::kBackstepping, ControllerKind::kTuning}) {
-      write_pair(fs::path(argv[1]) / std::string(controller_name(kind)), scenario, kind, start);
+    for (const std::string& kind : controller_registry().names()) {
+      write_pair(fs::path(argv[1]) / kind, scenario, kind, start);
       start += 60'000 * kMs;
     }
   } catch (const std::exception& e) {

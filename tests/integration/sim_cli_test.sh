@@ -59,8 +59,8 @@ expect_error "NaN in file" "environment.wall_stiffness_n_per_m" --config "$TMP/n
 expect_error "missing file" "$TMP/none.pbtxt" --config "$TMP/none.pbtxt"
 expect_error "negative mass via --set" "plant.mass_kg = -1" --set plant.mass_kg=-1
 expect_error "unknown --set path" "plant.mas_kg" --set plant.mas_kg=1
-expect_error "unknown controller" "--controller pid" --controller pid
-expect_error "report needs all" "--report compares all three" --controller direct --report "$TMP/r"
+expect_error "unknown controller" "unknown controller 'pid' (registered: direct, backstepping, tuning" --controller pid
+expect_error "report needs all" "--report compares every registered controller" --controller direct --report "$TMP/r"
 expect_error "unknown preset" "paper-calibrated" --preset nope
 expect_error "unknown option" "unrecognised option" --frobnicate
 

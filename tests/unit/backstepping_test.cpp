@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "common/core/control/controller_factory.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/sim/slave_system.hpp"
 
 namespace ffteleop {
@@ -48,6 +48,8 @@ struct Sample {
 std::vector<Sample> trajectory(UpdateLaw law, double h, int steps) {
   const Scenario scenario = tissue_scenario();
   const BacksteppingController probe(scenario.backstepping, scenario.actuator, law);
+  const std::unique_ptr<ControllerWorkspace> probe_ws = probe.make_workspace();
+  auto& ws = static_cast<BacksteppingController::Workspace&>(*probe_ws);
   SlaveSystem slave(scenario, std::make_unique<BacksteppingController>(scenario.backstepping,
                                                                        scenario.actuator, law));
   randomize_weights(slave, probe, 11);
@@ -73,11 +75,11 @@ std::vector<Sample> trajectory(UpdateLaw law, double h, int steps) {
     truth.measured_force_dot_nps = fm_dot;
     truth.s_dot = lambda * (fm_dot - in.desired.force_dot_nps) + a;  // from (5)
     Sample sample;
-    sample.alpha = probe.evaluate(controller_state, in, nullptr, std::nullopt).alpha_n;
+    sample.alpha = probe.evaluate(controller_state, in, nullptr, std::nullopt, ws).alpha_n;
     sample.alpha_hat_dot_true_rates =
-        probe.evaluate(controller_state, in, nullptr, truth).alpha_hat_dot;
+        probe.evaluate(controller_state, in, nullptr, truth, ws).alpha_hat_dot;
     sample.alpha_hat_dot_estimated =
-        probe.evaluate(controller_state, in, nullptr, std::nullopt).alpha_hat_dot;
+        probe.evaluate(controller_state, in, nullptr, std::nullopt, ws).alpha_hat_dot;
     out.push_back(sample);
     EXPECT_LT(x, env.tissue_depth_m) << "left the tissue; the test needs smooth Fm";
     slave.step(command, h);
@@ -112,7 +114,7 @@ TEST(Backstepping, AlphaHatDotMatchesFiniteDifferenceOfAlphaOverParameterized) {
 TEST(Backstepping, ProjectionKeepsPHatWithinItsBounds) {
   Scenario scenario;
   scenario.backstepping.beta_p = 1e9;  // would leave [1, 5] in one step unprojected
-  for (const ControllerKind kind : {ControllerKind::kBackstepping, ControllerKind::kTuning}) {
+  for (const char* kind : {"backstepping", "tuning"}) {
     SlaveSystem slave(scenario, make_controller(kind, scenario));
     ForceCommand command;
     double lowest = 1e9, highest = -1e9;
@@ -145,7 +147,7 @@ TEST(Backstepping, ForceRateAndMagnitudeStayWithinTheActuatorLimits) {
   Scenario scenario;
   scenario.actuator.max_abs_force_n = 0.004;
   scenario.actuator.max_abs_force_rate_nps = 0.01;
-  SlaveSystem slave(scenario, make_controller(ControllerKind::kTuning, scenario));
+  SlaveSystem slave(scenario, make_controller("tuning", scenario));
   ForceCommand command;
   command.force_n = 0.5;  // asks for far more than the actuator may give
   double previous = 0.0;

@@ -140,6 +140,16 @@ TEST(FormatAxisValue, ShortestDecimalThatReadsBack) {
   EXPECT_EQ(format_axis_value(0.1 + 0.2), "0.30000000000000004");
 }
 
+// The names come from the controller registry, and so does the message.
+TEST_F(ExperimentFile, AnUnknownControllerIsAnErrorListingTheRegisteredOnes) {
+  const std::string message = error_of("controllers: \"tunning\"");
+  EXPECT_EQ(message, ":1:1: controllers = \"tunning\": " +
+                         controller_registry().unknown_name_message("tunning"));
+  for (const std::string& name : controller_registry().names()) {
+    EXPECT_NE(message.find(name), std::string::npos) << name;
+  }
+}
+
 struct BadFile {
   const char* text;
   const char* message;  // after "<path>"
@@ -157,8 +167,6 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"axis { nam: \"x\" }",
                 ":1:11: Message type \"ffteleop.config.Axis\" has no field named \"nam\". Did you "
                 "mean \"name\"?"},
-        BadFile{"controllers: \"tunning\"",
-                ":1:1: controllers = \"tunning\": expected direct, backstepping or tuning"},
         BadFile{"controllers: \"direct\"\ncontrollers: \"direct\"",
                 ":2:1: controllers = \"direct\": given twice"},
         BadFile{"name: \"a b\"",

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "common/core/control/controller_factory.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/model/command_filter.hpp"
 #include "common/core/model/environment.hpp"
 #include "common/core/model/operator_model.hpp"
@@ -40,7 +40,7 @@ TEST(Plant, FreeSpaceSteadyVelocityIsForceOverDamping) {
   scenario.environment.tissue_depth_m = 1e-9;  // air from the start
   scenario.environment.wall_position_m = 10.0;
   scenario.plant.initial_position_m = 0.001;
-  SlaveSystem slave(scenario, make_controller(ControllerKind::kDirect, scenario));
+  SlaveSystem slave(scenario, make_controller("direct", scenario));
   ForceCommand command;
   command.force_n = 0.0002;                                     // Ks = 1: Fc = 0.2 mN
   for (int k = 0; k < 100000; ++k) slave.step(command, 0.001);  // τ = M/Dr = 5 s; 20 τ

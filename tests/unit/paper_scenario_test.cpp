@@ -28,12 +28,11 @@ struct Reference {
 };
 
 // docs/model.md §7, "Reference values, literal configuration".
-const std::map<ControllerKind, Reference> kReference = {
-    {ControllerKind::kDirect,
-     {1.49, 2.77e-3, 1.77e-3, 35.0, 21.1, 8.65e-3, 17.6e-3, 4.85e-3, 16.3e-3, 121e-3}},
-    {ControllerKind::kBackstepping,
+const std::map<std::string, Reference> kReference = {
+    {"direct", {1.49, 2.77e-3, 1.77e-3, 35.0, 21.1, 8.65e-3, 17.6e-3, 4.85e-3, 16.3e-3, 121e-3}},
+    {"backstepping",
      {2.21, 2.42e-3, 1.42e-3, std::nullopt, 44.9, 10.53e-3, 20.8e-3, 17.6e-3, 91.5e-3, 54e-3}},
-    {ControllerKind::kTuning,
+    {"tuning",
      {2.21, 2.41e-3, 1.41e-3, std::nullopt, 44.9, 10.55e-3, 20.7e-3, 18.0e-3, 92.3e-3, 54e-3}},
 };
 
@@ -51,21 +50,21 @@ class PaperScenario : public ::testing::Test {
       results_[kind] = Simulator(scenario, kind).run().metrics;
     }
   }
-  static std::map<ControllerKind, Metrics> results_;
+  static std::map<std::string, Metrics> results_;
 };
-std::map<ControllerKind, Metrics> PaperScenario::results_;
+std::map<std::string, Metrics> PaperScenario::results_;
 
 TEST_F(PaperScenario, EachControllerRunsSixtySecondsFiniteAndBounded) {
   for (const auto& [kind, m] : results_) {
-    EXPECT_TRUE(m.finite) << controller_name(kind);
+    EXPECT_TRUE(m.finite) << kind;
     EXPECT_NEAR(m.duration_s, 60.0, 1e-9);
-    EXPECT_LT(m.max_abs_fc_n, 0.05) << controller_name(kind);  // far inside the 1 N limit
+    EXPECT_LT(m.max_abs_fc_n, 0.05) << kind;  // far inside the 1 N limit
   }
 }
 
 TEST_F(PaperScenario, MetricsMatchTheReferenceValues) {
   for (const auto& [kind, ref] : kReference) {
-    SCOPED_TRACE(std::string(controller_name(kind)));
+    SCOPED_TRACE(kind);
     const Metrics& m = results_.at(kind);
     expect_close("rise_time_s", m.rise_time_s, ref.rise_time_s);
     expect_close("max velocity after puncture", m.max_velocity_after_puncture_mps,
@@ -86,9 +85,8 @@ TEST_F(PaperScenario, MetricsMatchTheReferenceValues) {
 }
 
 TEST_F(PaperScenario, ClaimTableIsHonestAboutTheLiteralConfiguration) {
-  const ControllerMetrics m{results_.at(ControllerKind::kDirect),
-                            results_.at(ControllerKind::kBackstepping),
-                            results_.at(ControllerKind::kTuning)};
+  ControllerMetrics m;
+  for (const auto& [name, metrics] : results_) m.put(name, metrics);
   const std::vector<ClaimCheck> claims = check_claims(m);
   std::printf("%-48s %-22s %-10s %s\n", "claim", "paper", "measured", "verdict");
   for (const ClaimCheck& c : claims) {
@@ -114,8 +112,8 @@ TEST(PaperCalibrated, ReproducesTheReferenceStudysCalibratedFigures) {
   Scenario s;
   s.backstepping.beta_eps = 1e4;
   s.backstepping.beta_alpha = 1e4;
-  const Metrics b = Simulator(s, ControllerKind::kBackstepping).run().metrics;
-  const Metrics c = Simulator(s, ControllerKind::kTuning).run().metrics;
+  const Metrics b = Simulator(s, "backstepping").run().metrics;
+  const Metrics c = Simulator(s, "tuning").run().metrics;
   // docs/model.md §7 "A calibrated configuration".
   expect_close("B overshoot", b.puncture_overshoot_mps, 1.649e-3);
   expect_close("C overshoot", c.puncture_overshoot_mps, 1.536e-3);
@@ -129,29 +127,33 @@ TEST(PaperCalibrated, ReproducesTheReferenceStudysCalibratedFigures) {
 
 class RowCollector final : public TraceObserver {
  public:
+  void on_start(std::span<const DiagnosticSpec> specs) override {
+    for (const DiagnosticSpec& d : specs) names.emplace_back(d.name);
+  }
   void on_row(const TraceRow& r) override {
+    for (double v : r.diagnostics) rows.push_back(v);
     const double values[] = {r.t_s,
                              r.slave.position_m,
                              r.slave.velocity_mps,
                              r.slave.measured_force_n,
                              r.slave.control_force_n,
                              r.slave.desired.force_n,
-                             r.applied_command.force_n,
-                             r.controller.p_hat,
-                             r.controller.w_eps_norm};
+                             r.applied_command.force_n};
     for (double v : values) rows.push_back(v);
   }
   std::vector<double> rows;
+  std::vector<std::string> names;
 };
 
 TEST(Determinism, TwoRunsGiveBitIdenticalTraces) {
   Scenario s;
   s.simulation.duration_s = 20.0;
-  for (const ControllerKind kind : {ControllerKind::kDirect, ControllerKind::kTuning}) {
+  for (const char* kind : {"direct", "tuning"}) {
     RowCollector first, second;
     Simulator(s, kind).run(&first);
     Simulator(s, kind).run(&second);
     ASSERT_EQ(first.rows.size(), second.rows.size());
+    EXPECT_EQ(first.names, second.names);
     EXPECT_EQ(
         std::memcmp(first.rows.data(), second.rows.data(), first.rows.size() * sizeof(double)), 0);
   }
@@ -161,7 +163,7 @@ TEST(ExactDerivatives, MakeTheOperatorLoopUnstableAsReferenceSaysForTuning) {
   // docs/model.md §7 #5: with exact derivatives the loop is unstable (~150 mm/s).
   Scenario s;
   s.command_filter.mode = CommandFilterMode::kExact;
-  const Metrics m = Simulator(s, ControllerKind::kTuning).run().metrics;
+  const Metrics m = Simulator(s, "tuning").run().metrics;
   const double peak = m.max_velocity_after_puncture_mps.value_or(0.0);
   EXPECT_TRUE(!m.finite || peak > 0.02 || !m.contact_time_s) << "peak " << peak;
 }

@@ -14,17 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "common/core/sim/simulator.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
 #include "common/edge/record/recording_writer.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
+#include "lab/analysis/metrics_json.hpp"
+#include "lab/analysis/trace_csv.hpp"
+#include "lab/commands/report_command.hpp"
 #include "lab/report/figures.hpp"
 #include "lab/report/html_report.hpp"
-#include "lab/analysis/metrics_json.hpp"
 #include "lab/report/recording_report.hpp"
 #include "lab/report/report.hpp"
-#include "lab/commands/report_command.hpp"
-#include "lab/analysis/trace_csv.hpp"
 
 namespace ffteleop {
 namespace {
@@ -423,10 +423,24 @@ class Report : public ::testing::Test {
   fs::path dir_;
 };
 
+// Keeps every row; a row's diagnostics are valid only during on_row(), so
+// they are copied, and the rows point at the copies once the run is over.
 class CollectRows final : public TraceObserver {
  public:
-  void on_row(const TraceRow& row) override { rows.push_back(row); }
+  void on_start(std::span<const DiagnosticSpec> specs) override {
+    for (const DiagnosticSpec& d : specs) names.emplace_back(d.name);
+  }
+  void on_row(const TraceRow& row) override {
+    rows.push_back(row);
+    values.emplace_back();
+    values.back().assign(row.diagnostics);
+  }
+  void finish() {
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i].diagnostics = values[i].view();
+  }
   std::vector<TraceRow> rows;
+  std::vector<DiagnosticValues> values;
+  std::vector<std::string> names;
 };
 
 // The offline simulator's run of the paper scenario replayed as a live run's
@@ -434,11 +448,14 @@ class CollectRows final : public TraceObserver {
 // metrics and its trace CSV byte for byte.
 TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   const Scenario scenario = preset_scenario("paper");
-  const ControllerKind kind = ControllerKind::kDirect;
+  const std::string kind = "tuning";  // declares diagnostics, which must survive the recording
   CollectRows collected;
   const SimulationResult sim = Simulator(scenario, kind).run(&collected);
+  collected.finish();
+  ASSERT_FALSE(collected.names.empty());
   {
     TraceCsvWriter csv((dir_ / "sim.csv").string());
+    csv.set_diagnostic_names(collected.names);
     for (const TraceRow& row : collected.rows) csv.on_row(row);
     csv.close();
   }
@@ -446,7 +463,8 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   RecordingWriterOptions sync;
   sync.synchronous = true;
   RecordingHeader h = this_process_header();
-  h.controller = std::string(controller_name(kind));
+  h.controller = kind;
+  h.diagnostic_names = collected.names;
   h.scenario_text = to_text(scenario);
   h.loop_period_ns = kMs;
   h.role = "master";
@@ -473,8 +491,8 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
         ASSERT_TRUE(slave.command_received({applied, applied.stamp_ns, now, true}));
         last_applied = applied.seq;
       }
-      ASSERT_TRUE(
-          slave.slave_step({now, row.slave, applied, SlaveStatus::kActive, 1.0, row.controller}));
+      ASSERT_TRUE(slave.slave_step(
+          {now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k]}));
     }
     master.close();
     slave.close();
@@ -490,7 +508,7 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   const std::string expected_json = metrics_to_json(kind, scenario.name, sim.metrics) + "\n";
   EXPECT_EQ(stdout_text, expected_json);
   EXPECT_EQ(read_text(out / "metrics.jsonl"), expected_json);
-  EXPECT_EQ(read_text(out / "trace-direct.csv"), read_text(dir_ / "sim.csv"));
+  EXPECT_EQ(read_text(out / "trace-tuning.csv"), read_text(dir_ / "sim.csv"));
 
   // The analysis on its own, against MetricsAccumulator fed directly.
   const Recording slave = read_recording(slave_path);

@@ -63,7 +63,8 @@ SlaveStepEntry step(int i) {
   e.applied = command(i + 100);
   e.status = static_cast<SlaveStatus>((i + 1) % 3);
   e.hold_factor = 0.5 + 0.001 * i;
-  e.diagnostics = {3.1 + i, 3.2 + i, 3.3 + i, 3.4 + i, 3.5 + i, 3.6 + i};
+  const double diagnostics[] = {3.1 + i, 3.2 + i, 3.3 + i, 3.4 + i, 3.5 + i, 3.6 + i};
+  e.diagnostics.assign(std::span<const double>(diagnostics, i % 7));  // 0 to 6 values
   return e;
 }
 
@@ -133,6 +134,8 @@ RecordingHeader header() {
   h.loop_period_ns = 1'000'000;
   h.command_line = "ffteleop-slave --controller tuning --set name=two words";
   h.argv = {"ffteleop-slave", "--controller", "tuning", "--set", "name=two words"};
+  h.diagnostic_names = {"s_mps", "z_n"};
+  h.diagnostic_units = {"m/s", "N"};
   return h;
 }
 
@@ -200,12 +203,11 @@ void expect_equal(const SlaveStepEntry& a, const SlaveStepEntry& b) {
   expect_equal(a.applied, b.applied);
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.hold_factor, b.hold_factor);
-  EXPECT_EQ(a.diagnostics.s, b.diagnostics.s);
-  EXPECT_EQ(a.diagnostics.z, b.diagnostics.z);
-  EXPECT_EQ(a.diagnostics.alpha_n, b.diagnostics.alpha_n);
-  EXPECT_EQ(a.diagnostics.p_hat, b.diagnostics.p_hat);
-  EXPECT_EQ(a.diagnostics.w_eps_norm, b.diagnostics.w_eps_norm);
-  EXPECT_EQ(a.diagnostics.w_alpha_norm, b.diagnostics.w_alpha_norm);
+  ASSERT_EQ(a.diagnostics.count, b.diagnostics.count);
+  for (std::size_t i = 0; i < a.diagnostics.count; ++i) {
+    EXPECT_EQ(a.diagnostics.values[i], b.diagnostics.values[i]);
+  }
+  EXPECT_FALSE(b.diagnostics.legacy);
 }
 
 void expect_equal(const EventEntry& a, const EventEntry& b) {
@@ -231,6 +233,8 @@ void expect_equal(const RecordingHeader& a, const RecordingHeader& b) {
   EXPECT_EQ(a.loop_period_ns, b.loop_period_ns);
   EXPECT_EQ(a.command_line, b.command_line);
   EXPECT_EQ(a.argv, b.argv);
+  EXPECT_EQ(a.diagnostic_names, b.diagnostic_names);
+  EXPECT_EQ(a.diagnostic_units, b.diagnostic_units);
   EXPECT_EQ(b.format_version, kRecordingFormatVersion);
 }
 
@@ -451,6 +455,41 @@ TEST_F(Recordings, GarbageAfterTheLastRecordIsReportedAsCorrupt) {
     EXPECT_NE(r->stop_detail().find("at byte " + std::to_string(offsets.back())), std::string::npos)
         << r->stop_detail();
   }
+}
+
+// A recording from before per-controller diagnostics: no names in the header,
+// backstepping's six signals in each step's fixed `diagnostics` message. It
+// reads into the generic form, named as the trace columns always were.
+TEST_F(Recordings, OldFixedDiagnosticsReadAsNamedValues) {
+  RecordingHeader h = header();
+  h.diagnostic_names.clear();
+  h.diagnostic_units.clear();
+  record::Record head;
+  record_codec::to_proto(h, *head.mutable_header());
+  std::string bytes;
+  record_codec::append_record(head, bytes);
+  record::Record old_step;
+  record::SlaveStep& s = *old_step.mutable_slave_step();
+  s.set_stamp_ns(5);
+  record::LegacyDiagnostics& d = *s.mutable_diagnostics();
+  d.set_s(1.0);
+  d.set_z(2.0);
+  d.set_alpha_n(3.0);
+  d.set_p_hat(4.0);
+  d.set_w_eps_norm(5.0);
+  d.set_w_alpha_norm(6.0);
+  record_codec::append_record(old_step, bytes);
+  const std::string file = path("old.ffrec");
+  write_bytes(file, bytes);
+
+  const Recording r = read_recording(file);
+  ASSERT_EQ(r.slave_steps.size(), 1u);
+  const std::vector<std::string> names = {"s_mps", "z_n",        "alpha_n",
+                                          "p_hat", "w_eps_norm", "w_alpha_norm"};
+  EXPECT_EQ(r.header.diagnostic_names, names);
+  const std::span<const double> v = r.slave_steps[0].diagnostics.view();
+  EXPECT_EQ(std::vector<double>(v.begin(), v.end()),
+            (std::vector<double>{1.0, 2.0, 3.0, 4.0, 5.0, 6.0}));
 }
 
 TEST_F(Recordings, FilesThatAreNotRecordingsAreRefusedWithTheirReason) {

@@ -11,13 +11,13 @@ BacksteppingController::BacksteppingController(const BacksteppingParams& params,
       actuator_(actuator),
       law_(law),
       lattice_eps_(params.rbf_eps),
-      lattice_alpha_(params.rbf_alpha),
-      features_eps_(lattice_eps_.make_features()),
-      features_alpha_(lattice_alpha_.make_features()) {}
+      lattice_alpha_(params.rbf_alpha) {}
 
-ControllerKind BacksteppingController::kind() const {
-  return law_ == UpdateLaw::kTuningFunctions ? ControllerKind::kTuning
-                                             : ControllerKind::kBackstepping;
+std::unique_ptr<ControllerWorkspace> BacksteppingController::make_workspace() const {
+  auto ws = std::make_unique<Workspace>();
+  ws->features_eps = lattice_eps_.make_features();
+  ws->features_alpha = lattice_alpha_.make_features();
+  return ws;
 }
 
 void BacksteppingController::initial_state(StateRef state) const {
@@ -25,8 +25,8 @@ void BacksteppingController::initial_state(StateRef state) const {
   state[kPHatIndex] = p_.p_hat_initial;
 }
 
-double BacksteppingController::control_force_n(const ConstStateRef& state,
-                                               const ControlInput&) const {
+double BacksteppingController::control_force_n(const ConstStateRef& state, const ControlInput&,
+                                               ControllerWorkspace*) const {
   return state[kForceIndex];
 }
 
@@ -47,7 +47,8 @@ double BacksteppingController::limit_force_rate(double force_n, double force_dot
 
 BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
                                                    const ControlInput& in, StateRef* state_dot,
-                                                   const std::optional<TrueRates>& truth) const {
+                                                   const std::optional<TrueRates>& truth,
+                                                   Workspace& ws) const {
   const int n_eps = eps_size();
   const int n_alpha = alpha_size();
   const double fc = state[kForceIndex];
@@ -65,15 +66,15 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
   const double eps = fm - fd;            // (4)
   t.s = lambda * eps + in.velocity_mps;  // (5)
 
-  lattice_eps_.evaluate({in.position_m, fd, t.s}, features_eps_);
-  lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, features_alpha_);
+  lattice_eps_.evaluate({in.position_m, fd, t.s}, ws.features_eps);
+  lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, ws.features_alpha);
 
-  const RbfContraction eps_net = lattice_eps_.contract(features_eps_, w_eps);
-  const double phi_w_eps = eps_net.value;                                   // φε ŵε
-  const double dx_w_eps = eps_net.gradient[0];                              // ∂φε/∂x ŵε
-  const double dfd_w_eps = eps_net.gradient[1];                             // ∂φε/∂Fd ŵε
-  const double ds_w_eps = eps_net.gradient[2];                              // ∂φε/∂s ŵε
-  const double phi_w_alpha = lattice_alpha_.dot(features_alpha_, w_alpha);  // φα ŵα ≈ Ḟm (16)
+  const RbfContraction eps_net = lattice_eps_.contract(ws.features_eps, w_eps);
+  const double phi_w_eps = eps_net.value;                                     // φε ŵε
+  const double dx_w_eps = eps_net.gradient[0];                                // ∂φε/∂x ŵε
+  const double dfd_w_eps = eps_net.gradient[1];                               // ∂φε/∂Fd ŵε
+  const double ds_w_eps = eps_net.gradient[2];                                // ∂φε/∂s ŵε
+  const double phi_w_alpha = lattice_alpha_.dot(ws.features_alpha, w_alpha);  // φα ŵα ≈ Ḟm (16)
 
   const double force_excess = -fm + fc;                                   // (−Fm + Fc)
   const double first_stage = -phi_w_eps + lambda * fd_dot - p_.g1 * t.s;  // in (20), (21)
@@ -90,7 +91,7 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
   // φε ŵ̇ε without forming ŵ̇ε: ŵ̇ε = βε(φεᵀ(coupling + s) − νε ŵε)   (23), (24)
   const double phi_w_eps_dot =
       p_.beta_eps *
-      (lattice_eps_.phi_squared_norm(features_eps_) * (coupling + t.s) - p_.nu_eps * phi_w_eps);
+      (lattice_eps_.phi_squared_norm(ws.features_eps) * (coupling + t.s) - p_.nu_eps * phi_w_eps);
 
   const double fm_dot_estimate = truth ? truth->measured_force_dot_nps : phi_w_alpha;
   const double s_dot_estimate = truth ? truth->s_dot : t.s_hat_dot;
@@ -104,10 +105,10 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
     StateRef& dot = *state_dot;
     dot[kForceIndex] = limit_force_rate(fc, t.fc_dot_nps);  // (18)
     dot[kPHatIndex] = t.p_hat_dot;
-    lattice_eps_.scaled_phi_minus(features_eps_, p_.beta_eps * (coupling + t.s),
+    lattice_eps_.scaled_phi_minus(ws.features_eps, p_.beta_eps * (coupling + t.s),
                                   p_.beta_eps * p_.nu_eps, w_eps,
                                   dot.segment(kWeightsEpsIndex, n_eps));  // (23)
-    lattice_alpha_.scaled_phi_minus(features_alpha_, -p_.beta_alpha * t.z_n,
+    lattice_alpha_.scaled_phi_minus(ws.features_alpha, -p_.beta_alpha * t.z_n,
                                     p_.beta_alpha * p_.nu_alpha, w_alpha,
                                     dot.segment(weights_alpha_index(), n_alpha));  // (29)
   }
@@ -115,8 +116,8 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
 }
 
 double BacksteppingController::derivative(const ConstStateRef& state, const ControlInput& in,
-                                          StateRef state_dot) const {
-  evaluate(state, in, &state_dot, std::nullopt);
+                                          StateRef state_dot, ControllerWorkspace* ws) const {
+  evaluate(state, in, &state_dot, std::nullopt, static_cast<Workspace&>(*ws));
   return state_dot[kForceIndex];
 }
 
@@ -127,17 +128,31 @@ void BacksteppingController::project(StateRef state) const {
       std::clamp(state[kForceIndex], -actuator_.max_abs_force_n, actuator_.max_abs_force_n);
 }
 
-ControllerDiagnostics BacksteppingController::diagnostics(const ConstStateRef& state,
-                                                          const ControlInput& in) const {
-  const BacksteppingTerms t = evaluate(state, in, nullptr, std::nullopt);
-  ControllerDiagnostics d;
-  d.s = t.s;
-  d.z = t.z_n;
-  d.alpha_n = t.alpha_n;
-  d.p_hat = state[kPHatIndex];
-  d.w_eps_norm = state.segment(kWeightsEpsIndex, eps_size()).norm();
-  d.w_alpha_norm = state.segment(weights_alpha_index(), alpha_size()).norm();
-  return d;
+namespace {
+
+constexpr DiagnosticSpec kDiagnostics[] = {
+    {"s_mps", "m/s"},  // auxiliary error (5)
+    {"z_n", "N"},      // virtual control error (19)
+    {"alpha_n", "N"},  // virtual control (20)
+    {"p_hat", "1/kg"}, {"w_eps_norm", ""}, {"w_alpha_norm", ""},
+};
+
+}  // namespace
+
+std::span<const DiagnosticSpec> BacksteppingController::diagnostic_specs() const {
+  return kDiagnostics;
+}
+
+void BacksteppingController::diagnostics(const ConstStateRef& state, const ControlInput& in,
+                                         std::span<double> out, ControllerWorkspace* ws) const {
+  const BacksteppingTerms t =
+      evaluate(state, in, nullptr, std::nullopt, static_cast<Workspace&>(*ws));
+  out[0] = t.s;
+  out[1] = t.z_n;
+  out[2] = t.alpha_n;
+  out[3] = state[kPHatIndex];
+  out[4] = state.segment(kWeightsEpsIndex, eps_size()).norm();
+  out[5] = state.segment(weights_alpha_index(), alpha_size()).norm();
 }
 
 }  // namespace ffteleop

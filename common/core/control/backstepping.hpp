@@ -45,21 +45,32 @@ class BacksteppingController final : public Controller {
   BacksteppingController(const BacksteppingParams& params, const ActuatorParams& actuator,
                          UpdateLaw law);
 
-  ControllerKind kind() const override;
+  // Scratch for one evaluation: the two networks' features, allocated once.
+  struct Workspace final : ControllerWorkspace {
+    RbfFeatures features_eps;
+    RbfFeatures features_alpha;
+  };
+
   double force_scale() const override { return p_.force_scale; }
   bool uses_command_filter() const override { return true; }
+  bool has_direct_feedthrough() const override { return false; }  // Fc is a state (18)
   int state_size() const override { return 2 + eps_size() + alpha_size(); }
+  std::unique_ptr<ControllerWorkspace> make_workspace() const override;
   void initial_state(StateRef state) const override;
-  double control_force_n(const ConstStateRef& state, const ControlInput& in) const override;
-  double derivative(const ConstStateRef& state, const ControlInput& in,
-                    StateRef state_dot) const override;
+  double control_force_n(const ConstStateRef& state, const ControlInput& in,
+                         ControllerWorkspace* ws) const override;
+  double derivative(const ConstStateRef& state, const ControlInput& in, StateRef state_dot,
+                    ControllerWorkspace* ws) const override;
   void project(StateRef state) const override;
-  ControllerDiagnostics diagnostics(const ConstStateRef& state,
-                                    const ControlInput& in) const override;
+  // s, z, α, p̂, |ŵε|, |ŵα|: the trace columns s_mps ... w_alpha_norm.
+  std::span<const DiagnosticSpec> diagnostic_specs() const override;
+  void diagnostics(const ConstStateRef& state, const ControlInput& in, std::span<double> out,
+                   ControllerWorkspace* ws) const override;
 
   // The control law at one instant; writes the state derivative if given.
   BacksteppingTerms evaluate(const ConstStateRef& state, const ControlInput& in,
-                             StateRef* state_dot, const std::optional<TrueRates>& truth) const;
+                             StateRef* state_dot, const std::optional<TrueRates>& truth,
+                             Workspace& ws) const;
 
   int eps_size() const { return lattice_eps_.size(); }
   int alpha_size() const { return lattice_alpha_.size(); }
@@ -75,9 +86,6 @@ class BacksteppingController final : public Controller {
   UpdateLaw law_;
   RbfLattice lattice_eps_;    // φε(x, Fd, s)
   RbfLattice lattice_alpha_;  // φα(x, ẋ, Fc)
-  // Scratch for evaluation: allocated once, so stepping never allocates.
-  mutable RbfFeatures features_eps_;
-  mutable RbfFeatures features_alpha_;
 };
 
 }  // namespace ffteleop

@@ -1,23 +1,24 @@
-// One interface for the slave's three inner-loop controllers (paper §II-B, §III).
-// A controller is a continuous-time system in the spirit of a Drake System: it
-// owns no state, only declares its size; the caller (the offline simulator or
-// the live slave, through SlaveSystem) holds the state and integrates
-// `derivative`. So the same math runs in virtual and in real time.
+// One interface for the slave's inner-loop controllers (paper §II-B, §III;
+// docs/architecture.md, "Registries"). A controller is a system in the spirit of
+// a Drake System: it owns no state and no scratch, only declares their sizes;
+// the caller (the offline simulator or the live slave, through SlaveSystem)
+// holds the state and a workspace the controller made once, and passes both in.
+// So the same math runs in virtual and in real time, and stepping never allocates.
+//
+// A controller's state is [continuous (state_size) | discrete (discrete_state_size)]:
+//   continuous part  d/dt by `derivative`, integrated by SlaveSystem's RK4;
+//   discrete part    replaced once per control step by `update` (sample and hold).
+// The registered controllers are listed in controller_registry.cpp only.
 #pragma once
 
 #include <Eigen/Core>
 #include <memory>
-#include <optional>
+#include <span>
 #include <string_view>
 
 #include "common/core/model/command_filter.hpp"
 
 namespace ffteleop {
-
-enum class ControllerKind { kDirect, kBackstepping, kTuning };
-
-std::string_view controller_name(ControllerKind kind);  // "direct", "backstepping", "tuning"
-std::optional<ControllerKind> parse_controller_name(std::string_view name);
 
 // What the controller sees at one instant: the slave's own sensors (no delay)
 // and the desired force from the command filter.
@@ -28,14 +29,18 @@ struct ControlInput {
   ForceReference desired;         // Fd, Ḟd, F̈d
 };
 
-// Internal signals worth recording (zero where a controller has no such signal).
-struct ControllerDiagnostics {
-  double s = 0.0;  // auxiliary error (5)
-  double z = 0.0;  // virtual control error (19)
-  double alpha_n = 0.0;
-  double p_hat = 0.0;
-  double w_eps_norm = 0.0;
-  double w_alpha_norm = 0.0;
+// One internal signal a controller declares for traces and recordings; `name`
+// is the trace CSV column (docs/interfaces.md "Results").
+struct DiagnosticSpec {
+  std::string_view name;  // e.g. "s_mps"
+  std::string_view unit;  // e.g. "m/s"; "" if dimensionless
+};
+
+// A controller's preallocated scratch (features, intermediate vectors). Made by
+// make_workspace() once; the controller casts it back to its own type.
+class ControllerWorkspace {
+ public:
+  virtual ~ControllerWorkspace() = default;
 };
 
 using StateVector = Eigen::VectorXd;
@@ -46,24 +51,40 @@ class Controller {
  public:
   virtual ~Controller() = default;
 
-  virtual ControllerKind kind() const = 0;
-  std::string_view name() const { return controller_name(kind()); }
   // Ks: the scale applied to the operator's force to make the desired force.
   virtual double force_scale() const = 0;
   // Whether Fd comes through the command filter (false: Ks × the received Fh).
   virtual bool uses_command_filter() const = 0;
+  // Whether Fc depends on the input at the same instant (e.g. Fc = Fd). Such a
+  // force, like a discrete controller's, is computed once per step and held.
+  virtual bool has_direct_feedthrough() const = 0;
 
-  virtual int state_size() const = 0;
+  virtual int state_size() const = 0;  // continuous
+  virtual int discrete_state_size() const { return 0; }
+  // Scratch for every call below; nullptr if the controller needs none.
+  virtual std::unique_ptr<ControllerWorkspace> make_workspace() const { return nullptr; }
+
+  // Writes the initial state, continuous and discrete ([continuous | discrete]).
   virtual void initial_state(StateRef state) const = 0;
-  // Fc at this state and input, within the actuator's force limit.
-  virtual double control_force_n(const ConstStateRef& state, const ControlInput& in) const = 0;
-  // Writes d/dt of the state; returns Ḟc.
+  // Fc at this state and input (before the actuator's rate limit).
+  virtual double control_force_n(const ConstStateRef& state, const ControlInput& in,
+                                 ControllerWorkspace* ws) const = 0;
+  // Writes d/dt of the continuous state (size state_size()); returns Ḟc.
   virtual double derivative(const ConstStateRef& state, const ControlInput& in,
-                            StateRef state_dot) const = 0;
+                            StateRef continuous_dot, ControllerWorkspace* ws) const = 0;
+  // Discrete controllers: the discrete state after the step [t, t + dt], from
+  // the state and input at t (size discrete_state_size()).
+  virtual void update(double /*t_s*/, double /*dt_s*/, const ConstStateRef& /*state*/,
+                      const ControlInput& /*in*/, StateRef /*discrete_next*/,
+                      ControllerWorkspace* /*ws*/) const {}
   // Restores invariants after an integration step (parameter bounds, limits).
   virtual void project(StateRef /*state*/) const {}
-  virtual ControllerDiagnostics diagnostics(const ConstStateRef& state,
-                                            const ControlInput& in) const = 0;
+
+  // The signals this controller records, in order; empty if none.
+  virtual std::span<const DiagnosticSpec> diagnostic_specs() const { return {}; }
+  // Writes one value per diagnostic_specs() entry into `out`.
+  virtual void diagnostics(const ConstStateRef& /*state*/, const ControlInput& /*in*/,
+                           std::span<double> /*out*/, ControllerWorkspace* /*ws*/) const {}
 };
 
 }  // namespace ffteleop

@@ -3,7 +3,43 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/core/control/controller_registry.hpp"
+
 namespace ffteleop {
+
+const Metrics* ControllerMetrics::find(std::string_view controller) const {
+  for (const NamedMetrics& r : runs) {
+    if (r.controller == controller) return &r.metrics;
+  }
+  return nullptr;
+}
+
+void ControllerMetrics::put(std::string_view controller, const Metrics& metrics) {
+  for (NamedMetrics& r : runs) {
+    if (r.controller == controller) {
+      r.metrics = metrics;
+      return;
+    }
+  }
+  // Registry order first, then unregistered names in the order they came.
+  const auto rank = [](std::string_view name) {
+    const auto entries = controller_registry().entries();
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      if (entries[i].name == name) return i;
+    }
+    return entries.size();
+  };
+  auto at = runs.begin();
+  while (at != runs.end() && rank(at->controller) <= rank(controller)) ++at;
+  runs.insert(at, {std::string(controller), metrics});
+}
+
+bool ControllerMetrics::all_finite() const {
+  for (const NamedMetrics& r : runs) {
+    if (!r.metrics.finite) return false;
+  }
+  return true;
+}
 
 std::string_view verdict_name(ClaimVerdict verdict) {
   switch (verdict) {
@@ -87,7 +123,45 @@ ClaimCheck settling_claim(std::string claim, double paper_ratio, const Metrics& 
 
 }  // namespace
 
-std::vector<ClaimCheck> check_claims(const ControllerMetrics& m) {
+std::string claim_roles_text() {
+  std::string out;
+  for (const char* role : {"A", "B", "C"}) {
+    const ControllerEntry* e = controller_for_role(role);
+    if (!out.empty()) out += ", ";
+    out += std::string(role) + " " + (e ? "`" + std::string(e->name) + "`" : "(none registered)");
+  }
+  return out;
+}
+
+bool has_paper_roles(const ControllerMetrics& m) {
+  for (const char* role : {"A", "B", "C"}) {
+    const ControllerEntry* e = controller_for_role(role);
+    if (e == nullptr || m.find(e->name) == nullptr) return false;
+  }
+  return true;
+}
+
+std::vector<ClaimCheck> check_claims(const ControllerMetrics& runs) {
+  // The paper's roles, resolved through the registry; if one was not run,
+  // every claim is undefined, with a note saying which.
+  struct Roles {
+    Metrics direct, backstepping, tuning;
+  } m;
+  std::string missing;
+  const auto role = [&](const char* r, Metrics& slot) {
+    const ControllerEntry* e = controller_for_role(r);
+    const Metrics* found = e ? runs.find(e->name) : nullptr;
+    if (found) {
+      slot = *found;
+    } else {
+      slot = Metrics{};
+      missing += std::string(missing.empty() ? "" : ", ") + r +
+                 (e ? " (`" + std::string(e->name) + "`) was not run" : " is not registered");
+    }
+  };
+  role("A", m.direct);
+  role("B", m.backstepping);
+  role("C", m.tuning);
   std::vector<ClaimCheck> checks;
 
   ClaimCheck rise;
@@ -131,6 +205,13 @@ std::vector<ClaimCheck> check_claims(const ControllerMetrics& m) {
   checks.push_back(ratio_claim("control signal as smooth as B", "control_tv_n", 1.0,
                                m.tuning.control_tv_n, m.backstepping.control_tv_n, 1e3, "mN",
                                Comparison::kNoWorse));
+  if (!missing.empty()) {
+    for (ClaimCheck& c : checks) {
+      c.verdict = ClaimVerdict::kUndefined;
+      c.measured.reset();
+      c.note = "no metrics for " + missing;
+    }
+  }
   return checks;
 }
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "common/core/control/controller_factory.hpp"
+#include "common/core/control/controller_registry.hpp"
 
 namespace ffteleop {
 
@@ -20,12 +20,14 @@ SimulationLinks constant_delay_links(const Scenario& scenario) {
   return links;
 }
 
-Simulator::Simulator(const Scenario& scenario, ControllerKind controller, SimulationLinks links)
-    : scenario_(scenario), kind_(controller), links_(std::move(links)) {}
+Simulator::Simulator(const Scenario& scenario, std::string controller, SimulationLinks links)
+    : scenario_(scenario), controller_(std::move(controller)), links_(std::move(links)) {
+  controller_registry().at(controller_);  // an unknown name fails here, not in run()
+}
 
 SimulationResult Simulator::run(TraceObserver* observer) {
   const OperatorModel operator_model(scenario_.operator_model);
-  SlaveSystem slave(scenario_, make_controller(kind_, scenario_));
+  SlaveSystem slave(scenario_, make_controller(controller_, scenario_));
   MetricsAccumulator metrics(MetricsConfig::from_scenario(scenario_));
 
   const std::int64_t dt_ns = step_ns(scenario_);
@@ -40,7 +42,8 @@ SimulationResult Simulator::run(TraceObserver* observer) {
   std::uint64_t state_seq = 0;
 
   SimulationResult result;
-  result.controller = kind_;
+  result.controller = controller_;
+  if (observer != nullptr) observer->on_start(slave.diagnostic_specs());
   std::int64_t k = 0;
   for (; k <= steps; ++k) {
     const std::int64_t now_ns = k * dt_ns;

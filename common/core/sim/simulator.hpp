@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <string>
 
 #include "common/core/control/controller.hpp"
 #include "common/core/metrics/metrics.hpp"
@@ -24,12 +26,15 @@ struct TraceRow {
   SlaveOutput slave;
   ForceCommand applied_command;    // as received by the slave (delayed)
   OperatorOutput operator_output;  // as produced on the master at t
-  ControllerDiagnostics controller;
+  // The controller's declared diagnostics (on_start()'s specs), valid during on_row().
+  std::span<const double> diagnostics;
 };
 
 class TraceObserver {
  public:
   virtual ~TraceObserver() = default;
+  // Before the first row: the diagnostics each row will carry.
+  virtual void on_start(std::span<const DiagnosticSpec> /*diagnostics*/) {}
   virtual void on_row(const TraceRow& row) = 0;
 };
 
@@ -42,23 +47,24 @@ struct SimulationLinks {
 SimulationLinks constant_delay_links(const Scenario& scenario);
 
 struct SimulationResult {
-  ControllerKind controller = ControllerKind::kDirect;
+  std::string controller;  // its registry name
   Metrics metrics;
   std::int64_t steps = 0;
 };
 
 class Simulator {
  public:
-  Simulator(const Scenario& scenario, ControllerKind controller, SimulationLinks links);
-  explicit Simulator(const Scenario& scenario, ControllerKind controller)
-      : Simulator(scenario, controller, constant_delay_links(scenario)) {}
+  // `controller`: a name in the controller registry (std::invalid_argument otherwise).
+  Simulator(const Scenario& scenario, std::string controller, SimulationLinks links);
+  explicit Simulator(const Scenario& scenario, std::string controller)
+      : Simulator(scenario, std::move(controller), constant_delay_links(scenario)) {}
 
   // Runs the whole scenario; stops early if the state becomes non-finite.
   SimulationResult run(TraceObserver* observer = nullptr);
 
  private:
   Scenario scenario_;
-  ControllerKind kind_;
+  std::string controller_;
   SimulationLinks links_;
 };
 

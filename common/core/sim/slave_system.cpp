@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ffteleop {
 
@@ -13,6 +14,11 @@ CommandFilterParams effective_filter(const Scenario& scenario, const Controller&
   return params;
 }
 
+bool same_command(const ForceCommand& a, const ForceCommand& b) {
+  return a.force_n == b.force_n && a.force_dot_nps == b.force_dot_nps &&
+         a.force_ddot_nps2 == b.force_ddot_nps2 && a.phase == b.phase;
+}
+
 }  // namespace
 
 SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> controller)
@@ -21,11 +27,19 @@ SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> c
       plant_(scenario.plant),
       environment_(scenario.environment),
       filter_(effective_filter(scenario, *controller_), controller_->force_scale()),
-      feedthrough_(controller_->state_size() == 0),
+      n_continuous_(controller_->state_size()),
+      n_discrete_(controller_->discrete_state_size()),
+      n_controller_(n_continuous_ + n_discrete_),
+      held_(controller_->has_direct_feedthrough() || n_discrete_ > 0),
       last_dt_s_(scenario.simulation.step_s) {
-  const int n = kControllerOffset + controller_->state_size();
+  if (controller_->diagnostic_specs().size() > static_cast<std::size_t>(kMaxDiagnostics)) {
+    throw std::invalid_argument("a controller declares more than kMaxDiagnostics diagnostics");
+  }
+  const int n = kControllerOffset + n_controller_;
   state_ = Eigen::VectorXd::Zero(n);
-  k1_ = k2_ = k3_ = k4_ = probe_ = Eigen::VectorXd::Zero(n);
+  ws_.k1 = ws_.k2 = ws_.k3 = ws_.k4 = ws_.probe = Eigen::VectorXd::Zero(n);
+  ws_.discrete_next = Eigen::VectorXd::Zero(n_discrete_);
+  ws_.controller = controller_->make_workspace();
   reset();
 }
 
@@ -46,19 +60,11 @@ void SlaveSystem::reset() {
   const PlantState initial = plant_.initial_state();
   state_[kPosition] = initial.position_m;
   state_[kVelocity] = initial.velocity_mps;
-  controller_->initial_state(state_.tail(controller_->state_size()));
+  controller_->initial_state(state_.tail(n_controller_));
   applied_force_n_ = 0.0;
-  k1_cached_ = false;
+  t_s_ = 0.0;
+  ws_.k1_valid = false;
 }
-
-namespace {
-
-bool same_command(const ForceCommand& a, const ForceCommand& b) {
-  return a.force_n == b.force_n && a.force_dot_nps == b.force_dot_nps &&
-         a.force_ddot_nps2 == b.force_ddot_nps2 && a.phase == b.phase;
-}
-
-}  // namespace
 
 ControlInput SlaveSystem::control_input(const Eigen::VectorXd& y,
                                         const ForceCommand& command) const {
@@ -70,84 +76,94 @@ ControlInput SlaveSystem::control_input(const Eigen::VectorXd& y,
   return in;
 }
 
-double SlaveSystem::feedthrough_force_n(const ForceCommand& command, double dt_s) const {
+double SlaveSystem::held_force_n(const ForceCommand& command, double dt_s) {
   const ControlInput in = control_input(state_, command);
-  const double requested = controller_->control_force_n(state_.tail(controller_->state_size()), in);
+  const double requested =
+      controller_->control_force_n(controller_state(state_), in, ws_.controller.get());
   const double max_change = scenario_.actuator.max_abs_force_rate_nps * dt_s;
   return std::clamp(requested, applied_force_n_ - max_change, applied_force_n_ + max_change);
 }
 
-double SlaveSystem::force_at(const Eigen::VectorXd& y, const ControlInput& in,
-                             const double* held_force_n) const {
-  if (held_force_n != nullptr) return *held_force_n;
-  return controller_->control_force_n(y.tail(controller_->state_size()), in);
-}
-
 double SlaveSystem::derivative(const Eigen::VectorXd& y, const ForceCommand& command,
-                               const double* held_force_n, Eigen::VectorXd& y_dot) const {
+                               const double* held_force_n, Eigen::VectorXd& y_dot) {
   const ControlInput in = control_input(y, command);
-  const double fc = force_at(y, in, held_force_n);
+  const auto xc = controller_state(y);
+  const double fc = held_force_n != nullptr
+                        ? *held_force_n
+                        : controller_->control_force_n(xc, in, ws_.controller.get());
   y_dot[kPosition] = in.velocity_mps;
   y_dot[kVelocity] = plant_.acceleration_mps2(in.velocity_mps, in.measured_force_n, fc);
   const CommandFilterState filter_dot =
       filter_.derivative({y[kFilterForce], y[kFilterForceDot]}, command);
   y_dot[kFilterForce] = filter_dot.force_n;
   y_dot[kFilterForceDot] = filter_dot.force_dot_nps;
-  const int n = controller_->state_size();
-  return controller_->derivative(y.tail(n), in, y_dot.tail(n));
+  if (n_discrete_ > 0) y_dot.tail(n_discrete_).setZero();  // held over the step
+  return controller_->derivative(xc, in, y_dot.segment(kControllerOffset, n_continuous_),
+                                 ws_.controller.get());
 }
 
-SlaveOutput SlaveSystem::output(const ForceCommand& command) const {
+SlaveOutput SlaveSystem::output(const ForceCommand& command) {
   const ControlInput in = control_input(state_, command);
-  const int n = controller_->state_size();
   SlaveOutput out;
   out.position_m = in.position_m;
   out.velocity_mps = in.velocity_mps;
   out.measured_force_n = in.measured_force_n;
   out.desired = in.desired;
-  if (feedthrough_) {
-    out.control_force_n = feedthrough_force_n(command, last_dt_s_);
+  if (held_) {
+    out.control_force_n = held_force_n(command, last_dt_s_);
     const double max_rate = scenario_.actuator.max_abs_force_rate_nps;
     out.control_force_dot_nps =
-        std::clamp(derivative(state_, command, &out.control_force_n, k1_), -max_rate, max_rate);
+        std::clamp(derivative(state_, command, &out.control_force_n, ws_.k1), -max_rate, max_rate);
+    ws_.k1_valid = false;  // k1 depends on the step's dt through the held force
   } else {
-    out.control_force_n = controller_->control_force_n(state_.tail(n), in);
-    out.control_force_dot_nps = derivative(state_, command, nullptr, k1_);
-    k1_cached_ = true;
-    k1_command_ = command;
+    out.control_force_n =
+        controller_->control_force_n(controller_state(state_), in, ws_.controller.get());
+    out.control_force_dot_nps = derivative(state_, command, nullptr, ws_.k1);
+    ws_.k1_valid = true;
+    ws_.k1_command = command;
   }
   out.acceleration_mps2 =
       plant_.acceleration_mps2(in.velocity_mps, in.measured_force_n, out.control_force_n);
   return out;
 }
 
-ControllerDiagnostics SlaveSystem::diagnostics(const ForceCommand& command) const {
-  const int n = controller_->state_size();
-  return controller_->diagnostics(state_.tail(n), control_input(state_, command));
+std::span<const double> SlaveSystem::diagnostics(const ForceCommand& command) {
+  const std::size_t n = controller_->diagnostic_specs().size();
+  const std::span<double> out(ws_.diagnostics.data(), n);
+  if (n > 0) {
+    controller_->diagnostics(controller_state(state_), control_input(state_, command), out,
+                             ws_.controller.get());
+  }
+  return out;
 }
 
 void SlaveSystem::step(const ForceCommand& command, double dt_s) {
   double held = 0.0;
   const double* held_force = nullptr;
-  if (feedthrough_) {
-    held = feedthrough_force_n(command, dt_s);
+  if (held_) {
+    held = held_force_n(command, dt_s);
     held_force = &held;
   }
-  if (feedthrough_ || !k1_cached_ || !same_command(command, k1_command_)) {
-    derivative(state_, command, held_force, k1_);
+  if (n_discrete_ > 0) {  // from the state and input at the step's start
+    controller_->update(t_s_, dt_s, controller_state(state_), control_input(state_, command),
+                        ws_.discrete_next, ws_.controller.get());
   }
-  probe_ = state_ + 0.5 * dt_s * k1_;
-  derivative(probe_, command, held_force, k2_);
-  probe_ = state_ + 0.5 * dt_s * k2_;
-  derivative(probe_, command, held_force, k3_);
-  probe_ = state_ + dt_s * k3_;
-  derivative(probe_, command, held_force, k4_);
-  state_ += dt_s / 6.0 * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
-  const int n = controller_->state_size();
-  if (n > 0) controller_->project(state_.tail(n));
-  if (feedthrough_) applied_force_n_ = held;
+  if (!ws_.k1_valid || !same_command(command, ws_.k1_command)) {
+    derivative(state_, command, held_force, ws_.k1);
+  }
+  ws_.probe = state_ + 0.5 * dt_s * ws_.k1;
+  derivative(ws_.probe, command, held_force, ws_.k2);
+  ws_.probe = state_ + 0.5 * dt_s * ws_.k2;
+  derivative(ws_.probe, command, held_force, ws_.k3);
+  ws_.probe = state_ + dt_s * ws_.k3;
+  derivative(ws_.probe, command, held_force, ws_.k4);
+  state_ += dt_s / 6.0 * (ws_.k1 + 2.0 * ws_.k2 + 2.0 * ws_.k3 + ws_.k4);
+  if (n_discrete_ > 0) state_.tail(n_discrete_) = ws_.discrete_next;
+  if (n_controller_ > 0) controller_->project(state_.tail(n_controller_));
+  if (held_) applied_force_n_ = held;
   last_dt_s_ = dt_s;
-  k1_cached_ = false;
+  t_s_ += dt_s;
+  ws_.k1_valid = false;
 }
 
 }  // namespace ffteleop

@@ -3,8 +3,8 @@
 
 #include <string_view>
 
-#include "common/edge/record/recording.hpp"
 #include "common/core/scenario/scenario.hpp"
+#include "common/edge/record/recording.hpp"
 
 namespace ffteleop {
 

@@ -180,6 +180,8 @@ void to_proto(const RecordingHeader& h, record::Header& out) {
   out.set_loop_period_ns(h.loop_period_ns);
   out.set_command_line(valid_utf8(h.command_line));
   for (const std::string& arg : h.argv) out.add_argv(valid_utf8(arg));
+  for (const std::string& name : h.diagnostic_names) out.add_diagnostic_names(valid_utf8(name));
+  for (const std::string& unit : h.diagnostic_units) out.add_diagnostic_units(valid_utf8(unit));
 }
 
 void to_proto(const SentCommandEntry& e, record::CommandSent& out) {
@@ -221,13 +223,7 @@ void to_proto(const SlaveStepEntry& e, record::SlaveStep& out) {
   to_proto(e.applied, *out.mutable_applied());
   out.set_status(static_cast<record::SlaveStatus>(e.status));
   out.set_hold_factor(e.hold_factor);
-  record::ControllerDiagnostics& d = *out.mutable_diagnostics();
-  d.set_s(e.diagnostics.s);
-  d.set_z(e.diagnostics.z);
-  d.set_alpha_n(e.diagnostics.alpha_n);
-  d.set_p_hat(e.diagnostics.p_hat);
-  d.set_w_eps_norm(e.diagnostics.w_eps_norm);
-  d.set_w_alpha_norm(e.diagnostics.w_alpha_norm);
+  for (const double v : e.diagnostics.view()) out.add_diagnostic_values(v);
   out.set_monotonic_ns(e.monotonic_ns);
 }
 
@@ -278,6 +274,8 @@ RecordingHeader from_proto(const record::Header& h) {
   out.loop_period_ns = h.loop_period_ns();
   out.command_line = h.command_line();
   out.argv.assign(h.argv().begin(), h.argv().end());
+  out.diagnostic_names.assign(h.diagnostic_names().begin(), h.diagnostic_names().end());
+  out.diagnostic_units.assign(h.diagnostic_units().begin(), h.diagnostic_units().end());
   out.format_version = h.format_version();
   return out;
 }
@@ -317,9 +315,16 @@ std::optional<RecordBody> body_from_proto(const record::Record& r) {
       e.status = static_cast<SlaveStatus>(m.status());
       e.hold_factor = m.hold_factor();
       e.monotonic_ns = m.monotonic_ns();
-      e.diagnostics = {m.diagnostics().s(),          m.diagnostics().z(),
-                       m.diagnostics().alpha_n(),    m.diagnostics().p_hat(),
-                       m.diagnostics().w_eps_norm(), m.diagnostics().w_alpha_norm()};
+      if (m.diagnostic_values_size() > 0) {
+        e.diagnostics.assign(
+            {m.diagnostic_values().data(), static_cast<std::size_t>(m.diagnostic_values_size())});
+      } else if (m.has_diagnostics()) {  // a recording from before per-controller diagnostics
+        const record::LegacyDiagnostics& d = m.diagnostics();
+        const double legacy[] = {d.s(),     d.z(),          d.alpha_n(),
+                                 d.p_hat(), d.w_eps_norm(), d.w_alpha_norm()};
+        e.diagnostics.assign(legacy);
+        e.diagnostics.legacy = true;
+      }
       return e;
     }
     case record::Record::kEvent:

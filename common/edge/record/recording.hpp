@@ -6,7 +6,10 @@
 // protobuf.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -49,7 +52,7 @@ std::string_view event_kind_name(EventKind kind);
 
 struct RecordingHeader {
   std::string role;           // "master" | "slave"
-  std::string controller;     // controller_name(): "direct", "backstepping", "tuning"
+  std::string controller;     // its name in the controller registry, e.g. "tuning"
   std::string scenario_text;  // the effective scenario, as to_text() prints it
   std::string ffteleop_version;
   std::string host;
@@ -58,6 +61,11 @@ struct RecordingHeader {
   std::int64_t loop_period_ns = 0;
   std::string command_line;       // argv joined by spaces
   std::vector<std::string> argv;  // argv itself (empty in recordings older than the field)
+  // The controller's declared diagnostics (Controller::diagnostic_specs()),
+  // the names of every SlaveStepEntry's values. A recording older than the
+  // field reads as kLegacyDiagnosticNames (what every slave step stored then).
+  std::vector<std::string> diagnostic_names;
+  std::vector<std::string> diagnostic_units;
   // As read from the file; the writer always writes kRecordingFormatVersion.
   std::uint32_t format_version = kRecordingFormatVersion;
 };
@@ -95,14 +103,35 @@ struct ReceivedStateEntry {
   RejectReason reject_reason = RejectReason::kNone;
 };
 
+// The fixed diagnostics recordings stored before they were per controller:
+// backstepping's s, z, α, p̂, |ŵε|, |ŵα| (zero for other controllers).
+inline constexpr std::array<std::string_view, 6> kLegacyDiagnosticNames = {
+    "s_mps", "z_n", "alpha_n", "p_hat", "w_eps_norm", "w_alpha_norm"};
+inline constexpr std::array<std::string_view, 6> kLegacyDiagnosticUnits = {"m/s",  "N", "N",
+                                                                           "1/kg", "",  ""};
+
+// A step's diagnostic values, inline (the slave loop never allocates for them).
+struct DiagnosticValues {
+  std::array<double, kMaxDiagnostics> values{};
+  std::size_t count = 0;
+  bool legacy = false;  // read from the old fixed fields (kLegacyDiagnosticNames)
+
+  std::span<const double> view() const { return {values.data(), count}; }
+  // Keeps the first kMaxDiagnostics values.
+  void assign(std::span<const double> v) {
+    count = std::min(v.size(), values.size());
+    for (std::size_t i = 0; i < count; ++i) values[i] = v[i];
+  }
+};
+
 // One control step of the slave.
 struct SlaveStepEntry {
   std::int64_t stamp_ns = 0;  // CLOCK_REALTIME at the step
   SlaveOutput out;
   ForceCommand applied;  // the command applied over the step, after the hold factor
   SlaveStatus status = SlaveStatus::kActive;
-  double hold_factor = 1.0;  // scale applied to the command in safe hold, [0, 1]
-  ControllerDiagnostics diagnostics;
+  double hold_factor = 1.0;      // scale applied to the command in safe hold, [0, 1]
+  DiagnosticValues diagnostics;  // named by the header's diagnostic_names
   // CLOCK_MONOTONIC at the step (the supervisor's clock), 0: unknown.
   std::int64_t monotonic_ns = 0;
 };

@@ -177,6 +177,14 @@ Recording read_recording(const std::string& path) {
   recording.stop_detail = reader.stop_detail();
   recording.stop_offset = reader.stop_offset();
   recording.records_read = reader.records_read();
+  // Older recordings stored backstepping's six signals in fixed fields and no names.
+  if (recording.header.diagnostic_names.empty() && !recording.slave_steps.empty() &&
+      recording.slave_steps.front().diagnostics.legacy) {
+    recording.header.diagnostic_names.assign(kLegacyDiagnosticNames.begin(),
+                                             kLegacyDiagnosticNames.end());
+    recording.header.diagnostic_units.assign(kLegacyDiagnosticUnits.begin(),
+                                             kLegacyDiagnosticUnits.end());
+  }
   return recording;
 }
 
