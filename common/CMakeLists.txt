@@ -18,6 +18,8 @@ add_library(ffteleop_core
   core/safety/sample_validator.cpp
   core/sim/slave_system.cpp
   core/sim/simulator.cpp
+  core/link/link_layers.cpp
+  core/master/master_controller.cpp
 )
 target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ffteleop_core PUBLIC Eigen3::Eigen PRIVATE ffteleop_warnings)

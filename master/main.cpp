@@ -13,6 +13,7 @@
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/live/event_monitor.hpp"
+#include "common/edge/live/loop_program.hpp"
 #include "common/edge/record/recording_writer.hpp"
 #include "common/edge/rt/realtime.hpp"
 #include "common/edge/rt/stream_id.hpp"
@@ -26,12 +27,10 @@ int run(int argc, char** argv) {
   if (!options.parse(argc, argv)) return 0;
   const Scenario& scenario = options.scenario;
 
-  rt::install_stop_signals();
-  for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
-    std::cerr << "ffteleop-master: warning: " << warning << "\n";
-  }
-  dds::Participant participant({options.live.domain_id, options.live.dds_profiles, "",
-                                "ffteleop-master", options.live.network});
+  // Stop signals and the notice thread now; real time only for the loop
+  // thread, once the DDS and recorder threads exist (docs/realtime.md).
+  live::LoopProgram program("ffteleop-master", options.live.rt);
+  dds::Participant participant = program.participant(options.live);
   dds::CommandWriter commands(participant);
   dds::StateReader states(participant);
   // The operator source (--operator, docs/operator-sources.md); with a device,
@@ -39,11 +38,8 @@ int run(int argc, char** argv) {
   OperatorSourceSet operator_source = make_operator_source(options);
   std::optional<dds::OperatorForceReader> device_reader;
   if (operator_source.device != nullptr) device_reader.emplace(participant);
-  RecordingWriterOptions recording_options;
-  recording_options.overwrite = options.live.overwrite_recording;
-  RecordingWriter recording(options.live.record_path, options.header(argc, argv),
-                            recording_options);
-  EventMonitor monitor(recording, "ffteleop-master");
+  RecordingWriter recording = program.recording(options.live, options.header(argc, argv));
+  EventMonitor monitor(recording, program.name(), &program.notices());
 
   // Start the operator's clock only once the slave listens, or its first
   // commands would be lost to discovery (which can take seconds, docs/platform.md).
@@ -76,10 +72,10 @@ int run(int argc, char** argv) {
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
   const std::int64_t ticks = std::llround(options.duration_s / dt_s);
   recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, "");
-  rt::PeriodicTimer timer(period_ns);
+  program.enter_realtime();  // this thread only: every other one exists now
   const std::int64_t start_monotonic_ns = rt::monotonic_ns();
-  for (std::int64_t k = 0; k < ticks && !rt::stop_requested(); ++k) {
-    const int missed = timer.wait();
+  program.run_loop(period_ns, std::max<std::int64_t>(ticks, 0), [&](const live::Tick& loop_tick) {
+    const int missed = loop_tick.missed;
     const std::int64_t now_ns = rt::realtime_ns();
     const std::int64_t monotonic_ns = rt::monotonic_ns();
     if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
@@ -140,7 +136,8 @@ int run(int argc, char** argv) {
     for (int step = 0; step <= std::min(missed, 100); ++step) {
       op_source.step(t_s + step * dt_s, seen, dt_s);
     }
-  }
+    return true;
+  });
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
   std::uint64_t counts[kRejectReasonCount];
   for (int r = 0; r < kRejectReasonCount; ++r) {
@@ -166,16 +163,5 @@ int run(int argc, char** argv) {
 }  // namespace ffteleop
 
 int main(int argc, char** argv) {
-  try {
-    return ffteleop::run(argc, argv);
-  } catch (const boost::program_options::error& e) {
-    std::cerr << "ffteleop-master: " << e.what() << "\n";
-    return 2;
-  } catch (const ffteleop::ConfigError& e) {
-    std::cerr << "ffteleop-master: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "ffteleop-master: " << e.what() << "\n";
-    return 1;
-  }
+  return ffteleop::live::program_main("ffteleop-master", argc, argv, ffteleop::run);
 }

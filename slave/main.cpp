@@ -7,7 +7,7 @@
 #include <exception>
 #include <iostream>
 
-#include "common/core/control/controller_registry.hpp"
+#include "common/core/control/controller_factory.hpp"
 #include "common/core/safety/safety_supervisor.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/sim/simulator.hpp"
@@ -17,6 +17,7 @@
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/live/event_monitor.hpp"
+#include "common/edge/live/loop_program.hpp"
 #include "common/edge/record/recording_writer.hpp"
 #include "common/edge/rt/realtime.hpp"
 #include "common/edge/rt/stream_id.hpp"
@@ -30,23 +31,18 @@ int run(int argc, char** argv) {
   if (!options.parse(argc, argv)) return 0;
   const Scenario& scenario = options.scenario;
 
-  rt::install_stop_signals();
-  for (const std::string& warning : rt::apply_rt_options(options.live.rt)) {
-    std::cerr << "ffteleop-slave: warning: " << warning << "\n";
-  }
-  dds::Participant participant({options.live.domain_id, options.live.dds_profiles, "",
-                                "ffteleop-slave", options.live.network});
+  // Stop signals and the notice thread now; real time only for the loop
+  // thread, once the DDS and recorder threads exist (docs/realtime.md).
+  live::LoopProgram program("ffteleop-slave", options.live.rt);
+  dds::Participant participant = program.participant(options.live);
   dds::CommandReader commands(participant);
   dds::StateWriter states(participant);
-  RecordingWriterOptions recording_options;
-  recording_options.overwrite = options.live.overwrite_recording;
-  RecordingWriter recording(options.live.record_path, options.header(argc, argv),
-                            recording_options);
+  RecordingWriter recording = program.recording(options.live, options.header(argc, argv));
 
   SlaveSystem slave(scenario, make_controller(options.controller, scenario));
   CommandValidator validator(scenario.safety);
   SafetySupervisor supervisor(scenario.safety);
-  EventMonitor monitor(recording, "ffteleop-slave");  // DDS status → events
+  EventMonitor monitor(recording, program.name(), &program.notices());  // DDS status → events
   std::array<dds::Received<ForceCommand>, 64> batch;
   ForceCommand newest;  // last accepted command; zero force until the first
   const std::uint64_t stream_id = draw_stream_id();  // this incarnation's state stream
@@ -56,12 +52,15 @@ int run(int argc, char** argv) {
 
   const std::int64_t period_ns = step_ns(scenario);
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
+  program.enter_realtime();  // this thread only: every other one exists now
   const std::int64_t end_ns =
       options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
-  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, options.controller);
-  rt::PeriodicTimer timer(period_ns);
-  while (!rt::stop_requested() && (end_ns == 0 || rt::monotonic_ns() < end_ns)) {
-    const int missed = timer.wait();
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0,
+                  std::string(controller_name(options.controller)));
+  // One tick; false once --duration is over.
+  const auto go_on = [&] { return end_ns == 0 || rt::monotonic_ns() < end_ns; };
+  program.run_loop(period_ns, [&](const live::Tick& loop_tick) {
+    const int missed = loop_tick.missed;
     // Supervision runs on the monotonic clock; the wall clock only stamps
     // the wire and the recording (docs/reliability.md, "Clocks").
     const std::int64_t now_ns = rt::monotonic_ns();
@@ -128,17 +127,17 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    DiagnosticValues diagnostics;  // none in FAULT
-    if (!fault) diagnostics.assign(slave.diagnostics(applied));
-    recording.slave_step({wall_ns, out, applied, state.status, hold_factor, diagnostics, now_ns});
-    if (fault) continue;  // the simulated robot stays where it was last finite
+    recording.slave_step({wall_ns, out, applied, state.status, hold_factor,
+                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied), now_ns});
+    if (fault) return go_on();  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);
     if (!slave.is_finite()) {
       fault = true;
       monitor.fault(wall_ns, "non-finite robot state: controller diverged");
     }
-  }
+    return go_on();
+  });
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
   std::uint64_t counts[kRejectReasonCount];
   for (int r = 0; r < kRejectReasonCount; ++r) {
@@ -153,16 +152,5 @@ int run(int argc, char** argv) {
 }  // namespace ffteleop
 
 int main(int argc, char** argv) {
-  try {
-    return ffteleop::run(argc, argv);
-  } catch (const boost::program_options::error& e) {
-    std::cerr << "ffteleop-slave: " << e.what() << "\n";
-    return 2;
-  } catch (const ffteleop::ConfigError& e) {
-    std::cerr << "ffteleop-slave: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "ffteleop-slave: " << e.what() << "\n";
-    return 1;
-  }
+  return ffteleop::live::program_main("ffteleop-slave", argc, argv, ffteleop::run);
 }

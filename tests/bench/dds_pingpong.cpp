@@ -1,7 +1,8 @@
 // Bare Fast DDS ping-pong: the round-trip floor that the master -> slave ->
-// master benchmark is compared with. Same IDL types, topics and XML QoS
-// profiles as ffteleop, nothing else: no ffteleop core, no polling loop (each
-// side answers from Fast DDS's data callback).
+// master transport is compared with (tests/bench/live_bench.sh,
+// docs/realtime.md). Same IDL types, topics and transport (the loopback
+// participant profile: UDPv4 on 127.0.0.1 only), nothing else: no ffteleop
+// core, no polling loop (each side answers from Fast DDS's data callback).
 //
 //   dds_pingpong --role pong [--domain 0] [--count 5000]   # start first
 //   dds_pingpong --role ping [--domain 0] [--count 5000] [--rate-hz 1000] [--warmup 100]
@@ -10,6 +11,19 @@
 // echoing command_seq; ping prints the round trip (CLOCK_MONOTONIC) p50, p99
 // and max in microseconds over the samples after the warm-up, and the losses.
 // --profiles FILE overrides the profile file (default: as ffteleop::dds).
+//
+// --qos bare (default): the endpoints' QoS set in code to what the live
+//   topics need and no more: BEST_EFFORT, KEEP_LAST 1, VOLATILE, synchronous
+//   publication, data sharing off (so UDP, like the live streams); no deadline,
+//   no liveliness lease, no listener but data_available.
+// --qos profiles: the ffteleop endpoint profiles (deadline 10 ms, liveliness
+//   50 ms / 12.5 ms), as the live programs use them.
+// --rt, --rt-priority N, --cpu N: as the live programs' options, applied per
+//   --rt-scope: `thread` (default, what the live programs do since the loop
+//   scaffold) raises and pins only the main (writing) thread once the
+//   participant exists, so Fast DDS's threads stay SCHED_OTHER on every CPU;
+//   `process` applies them before the participant is made, so every Fast DDS
+//   thread inherits SCHED_FIFO and the pin (what the live programs did before).
 #include <time.h>
 
 #include <algorithm>
@@ -22,10 +36,12 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
 #include <string>
@@ -33,6 +49,7 @@
 #include <vector>
 
 #include "common/edge/dds/participant.hpp"  // default_profiles_file() only
+#include "common/edge/rt/realtime.hpp"      // the live programs' RT options
 #include "idl/dds/ffteleopPubSubTypes.h"
 
 namespace {
@@ -59,14 +76,33 @@ struct Options {
   long rate_hz = 1000;
   long warmup = 100;
   std::string profiles;
+  std::string qos = "bare";
+  std::string rt_scope = "thread";
+  ffteleop::rt::RtOptions rt;
 };
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    const std::string value = argv[i + 1];
-    if (flag == "--role") {
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--rt") {
+      o.rt.enabled = true;
+    } else {
+      args.emplace_back(argv[i]);
+    }
+  }
+  for (std::size_t i = 0; i + 1 < args.size(); i += 2) {
+    const std::string& flag = args[i];
+    const std::string& value = args[i + 1];
+    if (flag == "--qos") {
+      o.qos = value;
+    } else if (flag == "--rt-scope") {
+      o.rt_scope = value;
+    } else if (flag == "--rt-priority") {
+      o.rt.priority = std::atoi(value.c_str());
+    } else if (flag == "--cpu") {
+      o.rt.cpu = std::atoi(value.c_str());
+    } else if (flag == "--role") {
       o.role = value;
     } else if (flag == "--domain") {
       o.domain = std::atoi(value.c_str());
@@ -82,18 +118,48 @@ Options parse(int argc, char** argv) {
       fail("unknown option " + flag);
     }
   }
-  if ((o.role != "ping" && o.role != "pong") || argc % 2 == 0 || o.count <= 0 || o.rate_hz <= 0 ||
-      o.warmup < 0 || o.warmup >= o.count) {
+  if ((o.role != "ping" && o.role != "pong") || args.size() % 2 != 0 || o.count <= 0 ||
+      o.rate_hz <= 0 || o.warmup < 0 || o.warmup >= o.count ||
+      (o.qos != "bare" && o.qos != "profiles") ||
+      (o.rt_scope != "thread" && o.rt_scope != "process")) {
     fail(
         "usage: dds_pingpong --role ping|pong [--domain N] [--count N] [--rate-hz HZ] "
-        "[--warmup N] [--profiles FILE]");
+        "[--warmup N] [--profiles FILE] [--qos bare|profiles] [--rt] [--rt-priority N] "
+        "[--cpu N] [--rt-scope thread|process]");
   }
   if (o.profiles.empty()) o.profiles = ffteleop::dds::default_profiles_file();
   return o;
 }
 
-// The participant, both topics, one writer and one reader, from the ffteleop
-// profiles.
+void apply_rt(const Options& o) {
+  for (const std::string& w : ffteleop::rt::apply_rt_options(o.rt)) {
+    std::fprintf(stderr, "dds_pingpong: warning: %s\n", w.c_str());
+  }
+}
+
+// The live topics' QoS and nothing more (see --qos bare above).
+fdds::DataWriterQos bare_writer_qos(fdds::Publisher* publisher) {
+  fdds::DataWriterQos qos = publisher->get_default_datawriter_qos();
+  qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = 1;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  qos.data_sharing().off();
+  return qos;
+}
+fdds::DataReaderQos bare_reader_qos(fdds::Subscriber* subscriber) {
+  fdds::DataReaderQos qos = subscriber->get_default_datareader_qos();
+  qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = 1;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  qos.data_sharing().off();
+  return qos;
+}
+
+// The participant (the loopback profile: the live programs' transport), both
+// topics, one writer and one reader, with the QoS --qos asks for.
 class Node {
  public:
   Node(const Options& o, fdds::DataReaderListener* listener) {
@@ -115,13 +181,22 @@ class Node {
     auto* publisher = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     auto* subscriber = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     const bool ping = o.role == "ping";
-    writer_ = publisher->create_datawriter_with_profile(
-        ping ? command_topic : state_topic,
-        ping ? "ffteleop_command_writer" : "ffteleop_state_writer");
-    reader_ = subscriber->create_datareader_with_profile(
-        ping ? state_topic : command_topic,
-        ping ? "ffteleop_state_reader" : "ffteleop_command_reader", listener,
-        fdds::StatusMask::data_available());
+    if (o.qos == "bare") {
+      writer_ = publisher->create_datawriter(ping ? command_topic : state_topic,
+                                             bare_writer_qos(publisher), nullptr,
+                                             fdds::StatusMask::none());
+      reader_ = subscriber->create_datareader(ping ? state_topic : command_topic,
+                                              bare_reader_qos(subscriber), listener,
+                                              fdds::StatusMask::data_available());
+    } else {
+      writer_ = publisher->create_datawriter_with_profile(
+          ping ? command_topic : state_topic,
+          ping ? "ffteleop_command_writer" : "ffteleop_state_writer");
+      reader_ = subscriber->create_datareader_with_profile(
+          ping ? state_topic : command_topic,
+          ping ? "ffteleop_state_reader" : "ffteleop_command_reader", listener,
+          fdds::StatusMask::data_available());
+    }
     if (writer_ == nullptr || reader_ == nullptr) fail("cannot create the writer or reader");
   }
   ~Node() {
@@ -197,9 +272,12 @@ class PingListener : public fdds::DataReaderListener {
 
 int run_pong(const Options& o) {
   PongListener listener;
+  if (o.rt_scope == "process") apply_rt(o);
   Node node(o, &listener);
   listener.writer = node.writer();
-  std::printf("pong: domain %d, profiles %s, waiting for ping\n", o.domain, o.profiles.c_str());
+  if (o.rt_scope == "thread") apply_rt(o);
+  std::printf("pong: domain %d, profiles %s, qos %s, waiting for ping\n", o.domain,
+              o.profiles.c_str(), o.qos.c_str());
   std::fflush(stdout);
   // Until --count commands, or 3 s without a new one once they started, or
   // 60 s without any.
@@ -222,7 +300,9 @@ int run_pong(const Options& o) {
 
 int run_ping(const Options& o) {
   PingListener listener(o.count);
+  if (o.rt_scope == "process") apply_rt(o);
   Node node(o, &listener);
+  if (o.rt_scope == "thread") apply_rt(o);
   const std::int64_t t0 = monotonic_ns();
   if (!node.wait_matched(30s)) fail("no pong matched within 30 s (start the pong first)");
   std::printf("ping: matched in %.1f ms; %ld round trips at %ld Hz\n",

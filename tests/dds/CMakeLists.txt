@@ -30,3 +30,9 @@ gtest_discover_tests(dds_test DISCOVERY_TIMEOUT 60
 add_executable(dds_access_peer dds_access_peer.cpp)
 target_include_directories(dds_access_peer PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
 target_link_libraries(dds_access_peer PRIVATE ffteleop_dds ffteleop_warnings)
+
+# No allocation on the calling thread in write() and take() (docs/realtime.md).
+add_executable(no_alloc_dds_test no_alloc_dds_test.cpp ../support/alloc_counter.cpp)
+target_include_directories(no_alloc_dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+target_link_libraries(no_alloc_dds_test PRIVATE ffteleop_dds GTest::gtest_main ffteleop_warnings)
+gtest_discover_tests(no_alloc_dds_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 120)

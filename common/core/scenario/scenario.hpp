@@ -42,6 +42,14 @@ struct OperatorParams {
 struct LinkParams {
   double forward_delay_s = 0.1;   // master → slave (command)
   double backward_delay_s = 0.1;  // slave → master (state)
+  // The link layer between each end and its channel (common/core/link/
+  // link_layers.hpp): "none", or a registered passivity layer.
+  std::string layer = "none";
+};
+
+// The master end's extensions (common/core/master/master_controller.hpp).
+struct MasterParams {
+  std::string controller = "none";  // a registered master controller
 };
 
 enum class CommandFilterMode { kFiltered, kExact };
@@ -136,6 +144,7 @@ struct Scenario {
   EnvironmentParams environment;
   OperatorParams operator_model;
   LinkParams link;
+  MasterParams master;
   CommandFilterParams command_filter;
   DirectForceParams direct;
   BacksteppingParams backstepping;

@@ -8,5 +8,5 @@ add_library(ffteleop_scenario_io
 target_include_directories(ffteleop_scenario_io PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ffteleop_scenario_io
   PUBLIC ffteleop_proto protobuf::libprotobuf
-  PRIVATE ffteleop_warnings
+  PRIVATE ffteleop_core ffteleop_warnings
 )

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <string_view>
 
+#include "common/core/link/link_layers.hpp"
+#include "common/core/master/master_controller.hpp"
+
 namespace ffteleop::scenario_schema {
 namespace {
 
@@ -117,7 +120,19 @@ std::optional<Problem> check_lattice(const std::string& prefix, const RbfLattice
                             std::to_string(kMaxRbfCentres)};
 }
 
+// `path` = `name` must be registered in `registry`.
+template <class Entry>
+std::optional<Problem> check_registered(const std::string& path, const std::string& name,
+                                        const Registry<Entry>& registry) {
+  if (registry.find(name) != nullptr) return std::nullopt;
+  return Problem{{path}, path + " = " + quote(name) + ": " + registry.unknown_name_message(name)};
+}
+
 std::optional<Problem> check_relations(const Scenario& s) {
+  if (auto p = check_registered("link.layer", s.link.layer, link_layers())) return p;
+  if (auto p = check_registered("master.controller", s.master.controller, master_controllers())) {
+    return p;
+  }
   if (auto p = check_below("simulation.step_s", s.simulation.step_s, "simulation.duration_s",
                            s.simulation.duration_s, true)) {
     return p;
@@ -175,6 +190,8 @@ std::vector<Field> fields(Scenario& s) {
       {"operator_model.contact_position_m", &s.operator_model.contact_position_m, kPositive},
       {"link.forward_delay_s", &s.link.forward_delay_s, kDelay},
       {"link.backward_delay_s", &s.link.backward_delay_s, kDelay},
+      {"link.layer", &s.link.layer, kAny},
+      {"master.controller", &s.master.controller, kAny},
       {"command_filter.mode", &s.command_filter.mode, kAny},
       {"command_filter.natural_frequency_rad_per_s", &s.command_filter.natural_frequency_rad_per_s,
        kPositive},

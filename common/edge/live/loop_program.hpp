@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "common/edge/cli/program_options.hpp"
 #include "common/edge/dds/participant.hpp"
@@ -78,14 +79,19 @@ class LoopProgram {
 
   // Runs tick(const Tick&) -> bool every period_ns on an absolute-time timer
   // (rt::PeriodicTimer) until it returns false, `max_ticks` ticks have run
-  // (0: no limit) or a stop signal came; a signal during the sleep still lets
-  // the tick due run, as the loops always did. Enters real time first.
+  // (negative: no limit; 0: none) or a stop signal came; a signal during the
+  // sleep still lets the tick due run, as the loops always did. Enters real
+  // time first (if enter_realtime() was not called already).
   template <typename TickFn>
-  LoopStats run_loop(std::int64_t period_ns, TickFn&& tick, std::int64_t max_ticks = 0) {
+  LoopStats run_loop(std::int64_t period_ns, TickFn&& tick) {
+    return run_loop(period_ns, -1, std::forward<TickFn>(tick));
+  }
+  template <typename TickFn>
+  LoopStats run_loop(std::int64_t period_ns, std::int64_t max_ticks, TickFn&& tick) {
     enter_realtime();
     LoopStats stats;
     rt::PeriodicTimer timer(period_ns);
-    while (!rt::stop_requested() && (max_ticks == 0 || stats.ticks < max_ticks)) {
+    while (!rt::stop_requested() && (max_ticks < 0 || stats.ticks < max_ticks)) {
       Tick t;
       t.missed = timer.wait();
       t.index = stats.ticks;

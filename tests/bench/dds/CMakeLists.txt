@@ -6,4 +6,4 @@ add_executable(dds_pingpong ../dds_pingpong.cpp)
 target_include_directories(dds_pingpong PRIVATE ${FFTELEOP_DDS_BENCH_ROOT})
 # ffteleop_dds only for default_profiles_file(); the program itself talks to
 # Fast DDS directly.
-target_link_libraries(dds_pingpong PRIVATE ffteleop_dds ffteleop_warnings)
+target_link_libraries(dds_pingpong PRIVATE ffteleop_dds ffteleop_rt ffteleop_warnings)

@@ -1,0 +1,108 @@
+#!/bin/sh
+# Real-time settings reach the loop thread only (docs/realtime.md): the real
+# ffteleop-slave, ffteleop-netem and ffteleop-master, each started with
+# --rt --cpu 0, are inspected while they run through /proc/PID/task/TID:
+#   * exactly one thread of each process is SCHED_FIFO (stat field 41 = 1),
+#     at the --rt-priority asked for (field 40), and it is the main thread
+#     (the loop; the relay's forwarding thread);
+#   * that thread alone is pinned: Cpus_allowed_list is "0";
+#   * every other thread (Fast DDS's, ffteleop-rec, ffteleop-notice, ...) is
+#     SCHED_OTHER with the CPUs the test itself has.
+# Needs SCHED_FIFO (root or CAP_SYS_NICE) and two CPUs, else exit 77 (skip).
+# Usage: rt_threads_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
+set -u
+BIN=$1
+DOMAIN=${2:-228}
+PRIO=61
+. "$(dirname "$0")/../support/scratch.sh"
+. "$(dirname "$0")/../support/check.sh"
+
+chrt -f 1 true 2>/dev/null || {
+  echo "SCHED_FIFO not permitted here: skipped"
+  exit 77
+}
+[ "$(nproc)" -ge 2 ] || {
+  echo "one CPU: a pin cannot be told from no pin: skipped"
+  exit 77
+}
+ALL_CPUS=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/self/status)
+[ "$ALL_CPUS" != 0 ] || {
+  echo "this test itself is pinned to CPU 0: skipped"
+  exit 77
+}
+
+RT="--rt --rt-priority $PRIO --cpu 0"
+"$BIN/ffteleop-slave" $RT --duration 30 --domain $((DOMAIN + 1)) --record "$TMP/slave.rec" \
+  >"$TMP/slave.log" 2>&1 &
+slave=$!
+PIDS="$PIDS $slave"
+"$BIN/ffteleop-netem" $RT --duration 30 --master-domain "$DOMAIN" --slave-domain $((DOMAIN + 1)) \
+  --stats-interval-s 0 >"$TMP/netem.log" 2>&1 &
+netem=$!
+PIDS="$PIDS $netem"
+"$BIN/ffteleop-master" $RT --duration 30 --domain "$DOMAIN" --record "$TMP/master.rec" \
+  >"$TMP/master.log" 2>&1 &
+master=$!
+PIDS="$PIDS $master"
+
+# Once the master runs its loop (it starts it only when matched through
+# netem), every process is in its loop: the master's recording grows.
+i=0
+while [ $i -lt 300 ]; do
+  size=$(stat -c %s "$TMP/master.rec" 2>/dev/null || echo 0)
+  [ "$size" -gt 20000 ] && break
+  sleep 0.1
+  i=$((i + 1))
+done
+check "the master's loop is running (its recording grows)" [ "$size" -gt 20000 ] ||
+  cat "$TMP/master.log" "$TMP/netem.log" "$TMP/slave.log"
+sleep 0.5 # a few hundred ticks in the loop
+
+# threads PID: one line per thread: TID POLICY PRIORITY CPUS NAME
+threads() {
+  for t in /proc/"$1"/task/*; do
+    tid=${t##*/}
+    stat=$(cat "$t/stat" 2>/dev/null) || continue
+    # The fields after the command name, which is in parentheses and may hold spaces.
+    rest=${stat##*) }
+    prio=$(echo "$rest" | awk '{ print $38 }')   # field 40: rt_priority
+    policy=$(echo "$rest" | awk '{ print $39 }') # field 41: policy
+    cpus=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' "$t/status")
+    echo "$tid $policy $prio $cpus $(cat "$t/comm")"
+  done
+}
+
+inspect() { # NAME PID
+  name=$1
+  pid=$2
+  threads "$pid" >"$TMP/$name.threads"
+  echo "$name (pid $pid): tid policy rt_priority cpus name"
+  sed 's/^/  /' "$TMP/$name.threads"
+  count=$(wc -l <"$TMP/$name.threads")
+  fifo=$(awk '$2 == 1' "$TMP/$name.threads" | wc -l)
+  check "$name: several threads ($count)" [ "$count" -ge 3 ]
+  check "$name: exactly one SCHED_FIFO thread ($fifo)" [ "$fifo" -eq 1 ]
+  check "$name: the SCHED_FIFO thread is the loop (main) thread, priority $PRIO" \
+    awk -v pid="$pid" -v prio="$PRIO" '$2 == 1 && !($1 == pid && $3 == prio) { bad = 1 }
+      END { exit bad }' "$TMP/$name.threads"
+  check "$name: the loop thread alone is pinned to CPU 0" \
+    awk -v pid="$pid" '$1 == pid && $4 != "0" { bad = 1 } END { exit bad }' "$TMP/$name.threads"
+  check "$name: every other thread is SCHED_OTHER on all CPUs ($ALL_CPUS)" \
+    awk -v pid="$pid" -v all="$ALL_CPUS" '$1 != pid && ($2 != 0 || $4 != all) { bad = 1 }
+      END { exit bad }' "$TMP/$name.threads"
+}
+
+inspect slave "$slave"
+inspect netem "$netem"
+inspect master "$master"
+check "slave: its recorder thread (ffteleop-rec) is among the others" \
+  grep -q ' ffteleop-rec$' "$TMP/slave.threads"
+check "master: its notice thread (ffteleop-notic) is among the others" \
+  grep -q ' ffteleop-notic' "$TMP/master.threads"
+for name in slave netem master; do
+  check "$name: no warning about the real-time settings" \
+    sh -c "! grep -q 'warning' '$TMP/$name.log'" || cat "$TMP/$name.log"
+done
+
+[ $fail -eq 0 ] && echo "all real-time thread checks passed"
+exit $fail
