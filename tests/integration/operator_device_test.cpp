@@ -4,7 +4,8 @@
 // into commands; a real ffteleop-slave applies them. The slave's recording
 // must show the device's forces as the applied commands, and once the device
 // stops, the master must command zero within the stale timeout
-// (safety.command_timeout_s).
+// (safety.command_timeout_s). And a force profile (--operator profile:FILE)
+// is applied as its spline and held at its last value.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -156,6 +157,57 @@ TEST_F(OperatorDeviceTest, TheDevicesForceIsAppliedAndADeviceThatStopsLeavesZero
                                   e.detail == "operator device stale: zero force commanded");
   }
   EXPECT_TRUE(stale_event);
+  EXPECT_TRUE(processes_left_behind().empty());
+}
+
+// --operator profile:FILE live: a smoothstep 0 -> 2 mN over 1 s, sampled
+// every 10 ms (the clamped spline reproduces it exactly, so no overshoot),
+// starting 0.2 s into the run and held after 1.2 s.
+TEST_F(OperatorDeviceTest, AProfileIsAppliedAndHeldAtItsLastValue) {
+  const std::string d = std::to_string(domain_.id());
+  const double peak_n = 0.002;
+  {
+    std::ofstream csv(path("profile.csv"));
+    csv << "# smoothstep\nt_s,force_n\n";
+    csv.precision(17);
+    for (int i = 0; i <= 100; ++i) {
+      const double u = i / 100.0;
+      csv << 0.2 + u << "," << peak_n * (3 * u * u - 2 * u * u * u) << "\n";
+    }
+  }
+  ChildProcess slave({FFTELEOP_SLAVE, "--rt", "--controller", "tuning", "--domain", d, "--record",
+                      path("slave.rec")},
+                     path("slave.log"));
+  ChildProcess master({FFTELEOP_MASTER, "--rt", "--domain", d, "--record", path("master.rec"),
+                       "--duration", "2", "--operator", "profile:" + path("profile.csv")},
+                      path("master.log"));
+  ASSERT_EQ(master.wait(milliseconds(30000)), 0) << master.log();
+  slave.signal(SIGTERM);
+  ASSERT_EQ(slave.wait(milliseconds(5000)), 0) << slave.log();
+
+  const Recording master_rec = read_recording(path("master.rec"));
+  ASSERT_GT(master_rec.commands_sent.size(), 1900u);
+  double previous = 0.0;
+  for (const SentCommandEntry& c : master_rec.commands_sent) {
+    ASSERT_GE(c.command.force_n, previous - 1e-15) << c.command.seq;  // rises, never back
+    ASSERT_LE(c.command.force_n, peak_n + 1e-15) << c.command.seq;
+    ASSERT_GE(c.command.force_dot_nps, -1e-12) << c.command.seq;
+    ASSERT_LE(c.command.force_dot_nps, 1.5 * peak_n + 1e-12) << c.command.seq;  // smoothstep's peak
+    previous = c.command.force_n;
+  }
+  EXPECT_EQ(master_rec.commands_sent.front().command.force_n, 0.0);
+  EXPECT_EQ(master_rec.commands_sent.back().command.force_n, peak_n);  // held
+  EXPECT_EQ(master_rec.commands_sent.back().command.force_dot_nps, 0.0);
+  // ... and the slave applied them.
+  const Recording slave_rec = read_recording(path("slave.rec"));
+  std::size_t held = 0;
+  for (const SlaveStepEntry& step : slave_rec.slave_steps) {
+    if (step.status == SlaveStatus::kActive && step.hold_factor == 1.0 &&
+        step.applied.force_n == peak_n) {
+      ++held;
+    }
+  }
+  EXPECT_GT(held, 500u);  // the last 0.8 s of the run, less the link and start-up
   EXPECT_TRUE(processes_left_behind().empty());
 }
 
