@@ -248,6 +248,10 @@ TEST_F(ForceProfileCsv, ReadsHeaderCommentsAndPhase) {
       read_force_profile_csv(write("two.csv", "t_s,force_n\n0,0\n1e-3,1e-4\n"));
   ASSERT_EQ(two.size(), 2u);
   EXPECT_EQ(two[1].phase, OperatorPhase::kMove);
+  const std::vector<ForceProfileSample> bom =
+      read_force_profile_csv(write("bom.csv", "\xEF\xBB\xBFt_s,force_n\n0,0.5\n"));
+  ASSERT_EQ(bom.size(), 1u);
+  EXPECT_EQ(bom[0].force_n, 0.5);
 }
 
 TEST_F(ForceProfileCsv, ErrorsAreLocated) {

@@ -71,6 +71,8 @@ std::vector<ForceProfileSample> read_force_profile_csv(const std::string& path) 
   std::size_t number = 0;
   while (std::getline(in, line)) {
     ++number;
+    // A UTF-8 byte order mark (spreadsheets write one) is not part of the header.
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (line.size() > kMaxForceProfileLine) {
       fail(number, kMaxForceProfileLine + 1,
            "line longer than " + std::to_string(kMaxForceProfileLine) +

@@ -11,8 +11,8 @@
 // "<file>:<line>:<column>: " (1-based; the column of the offending field)
 // naming the column, the value and what is allowed. Bounds: at most
 // kMaxForceProfileRows data rows (10 million: 2.8 hours at 1 kHz, about
-// 0.75 GB while the spline is solved) and kMaxForceProfileLine characters a
-// line.
+// 0.8 GB while the spline is solved) and kMaxForceProfileLine characters a
+// line. A UTF-8 byte order mark before the header is skipped.
 #pragma once
 
 #include <cstddef>
