@@ -7,7 +7,7 @@
 #include <exception>
 #include <iostream>
 
-#include "common/core/control/controller_factory.hpp"
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/safety/safety_supervisor.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/sim/simulator.hpp"
@@ -55,8 +55,7 @@ int run(int argc, char** argv) {
   program.enter_realtime();  // this thread only: every other one exists now
   const std::int64_t end_ns =
       options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
-  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0,
-                  std::string(controller_name(options.controller)));
+  recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, options.controller);
   // One tick; false once --duration is over.
   const auto go_on = [&] { return end_ns == 0 || rt::monotonic_ns() < end_ns; };
   program.run_loop(period_ns, [&](const live::Tick& loop_tick) {
@@ -127,8 +126,9 @@ int run(int argc, char** argv) {
     state.status = fault ? SlaveStatus::kFault : safety.status;
     states.write(state);
     recording.state_sent(state);
-    recording.slave_step({wall_ns, out, applied, state.status, hold_factor,
-                          fault ? ControllerDiagnostics{} : slave.diagnostics(applied), now_ns});
+    DiagnosticValues diagnostics;  // none in FAULT
+    if (!fault) diagnostics.assign(slave.diagnostics(applied));
+    recording.slave_step({wall_ns, out, applied, state.status, hold_factor, diagnostics, now_ns});
     if (fault) return go_on();  // the simulated robot stays where it was last finite
     // The simulated robot keeps real time: missed ticks are integrated too.
     for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);

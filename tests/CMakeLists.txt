@@ -14,6 +14,16 @@ ffteleop_unit_test(rbf_network_test SOURCES unit/rbf_network_test.cpp LIBS fftel
 ffteleop_unit_test(models_test SOURCES unit/models_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(backstepping_test SOURCES unit/backstepping_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(paper_scenario_test SOURCES unit/paper_scenario_test.cpp LIBS ffteleop_core)
+ffteleop_unit_test(controller_registry_test SOURCES unit/controller_registry_test.cpp LIBS ffteleop_core)
+ffteleop_unit_test(slave_system_test SOURCES unit/slave_system_test.cpp LIBS ffteleop_core)
+# A slave controller's own test is tests/unit/controllers/<name>_test.cpp
+# (docs/controllers.md): each becomes controller_<name>_test, nothing to list here.
+file(GLOB FFTELEOP_CONTROLLER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/controllers/*_test.cpp)
+foreach(test_source ${FFTELEOP_CONTROLLER_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  ffteleop_unit_test(controller_${test_name} SOURCES ${test_source}
+    LIBS ffteleop_core ffteleop_scenario_io)
+endforeach()
 
 if(FFTELEOP_FUZZ)
   add_subdirectory(fuzz)
@@ -174,3 +184,7 @@ if(FFTELEOP_BUILD_LIVE_TESTS)
 add_test(NAME rt_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/rt_threads_test.sh ${CMAKE_BINARY_DIR}/bin 232)
 set_tests_properties(rt_threads PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
+# No heap allocation on the 1 kHz path (docs/realtime.md): counting operator
+# new and malloc on the calling thread (tests/support/alloc_counter.cpp).
+ffteleop_unit_test(no_alloc_test SOURCES unit/no_alloc_test.cpp support/alloc_counter.cpp
+  LIBS ffteleop_live ffteleop_scenario_io)
