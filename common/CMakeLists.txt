@@ -18,6 +18,8 @@ add_library(ffteleop_core
   core/safety/sample_validator.cpp
   core/sim/slave_system.cpp
   core/sim/simulator.cpp
+  core/site/slave_site.cpp
+  core/site/master_site.cpp
   core/link/link_layers.cpp
   core/master/master_controller.cpp
 )

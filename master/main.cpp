@@ -5,10 +5,14 @@
 #include <exception>
 #include <iostream>
 #include <optional>
+#include <span>
 
+#include "common/core/link/link_layers.hpp"
+#include "common/core/master/master_controller.hpp"
 #include "common/core/model/operator_model.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/sim/simulator.hpp"
+#include "common/core/site/master_site.hpp"
 #include "common/edge/cli/program_options.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/dds/endpoints.hpp"
@@ -21,6 +25,37 @@
 
 namespace ffteleop {
 namespace {
+
+// The master site's events, to the recording (each sample with its verdict),
+// the EventMonitor and the SlaveWatch, as the loop wrote them inline.
+class MasterLoopEvents final : public MasterSiteEvents {
+ public:
+  MasterLoopEvents(RecordingWriter& recording, EventMonitor& monitor, SlaveWatch& watch)
+      : recording_(recording), monitor_(monitor), watch_(watch) {}
+
+  std::span<const dds::Received<SlaveState>> batch;  // this tick's samples
+
+  void state_verdict(std::size_t i, RejectReason reason) override {
+    const dds::Received<SlaveState>& r = batch[i];
+    recording_.state_received(
+        {r.sample, r.source_stamp_ns, r.reception_stamp_ns, reason == RejectReason::kNone, reason});
+  }
+  void rejected(std::int64_t wall_ns, RejectReason reason) override {
+    monitor_.rejected(wall_ns, reason);
+  }
+  void rejected_on_wire(std::int64_t wall_ns, RejectReason reason, const char* field,
+                        std::int64_t wire_value) override {
+    monitor_.rejected_on_wire(wall_ns, reason, field, wire_value);
+  }
+  void state_accepted(std::int64_t wall_ns, const SlaveState& state) override {
+    watch_.slave_status(wall_ns, state.status, monitor_);
+  }
+
+ private:
+  RecordingWriter& recording_;
+  EventMonitor& monitor_;
+  SlaveWatch& watch_;
+};
 
 int run(int argc, char** argv) {
   MasterOptions options;
@@ -60,13 +95,16 @@ int run(int argc, char** argv) {
   OperatorSource& op_source = *operator_source.source;
   std::array<dds::Received<OperatorForceSample>, 64> device_batch;  // preallocated
   bool device_stale = false;
-  OperatorPerception seen{scenario.plant.initial_position_m, scenario.plant.initial_velocity_mps,
-                          0.0};
-  StateValidator validator(scenario.safety.command_timeout_s);
   SlaveWatch slave_watch(scenario.safety.command_timeout_s);  // slave loss on our own deadline
-  std::array<dds::Received<SlaveState>, 64> batch;
-  std::uint64_t command_seq = 0;
+  // The master end: state validation, link port, master controller, the
+  // operator source, the command (common/core/site/master_site.hpp, the same
+  // class `ffteleop sim` runs).
   const std::uint64_t stream_id = draw_stream_id();  // this incarnation's command stream
+  MasterSite site(scenario, op_source, make_master_controller(scenario), make_master_port(scenario),
+                  {false, stream_id});
+  MasterLoopEvents events(recording, monitor, slave_watch);
+  std::array<dds::Received<SlaveState>, 64> batch;
+  std::array<InboundSample<SlaveState>, 64> inbound;
 
   const std::int64_t period_ns = step_ns(scenario);
   const double dt_s = static_cast<double>(period_ns) * 1e-9;
@@ -74,74 +112,48 @@ int run(int argc, char** argv) {
   recording.event(rt::realtime_ns(), EventKind::kStart, 0.0, "");
   program.enter_realtime();  // this thread only: every other one exists now
   const std::int64_t start_monotonic_ns = rt::monotonic_ns();
+  site.set_start(start_monotonic_ns);  // the source's t = 0
   program.run_loop(period_ns, std::max<std::int64_t>(ticks, 0), [&](const live::Tick& loop_tick) {
     const int missed = loop_tick.missed;
     const std::int64_t now_ns = rt::realtime_ns();
     const std::int64_t monotonic_ns = rt::monotonic_ns();
     if (missed > 0) recording.event(now_ns, EventKind::kLoopOverrun, missed, "");
 
-    // What the operator sees: the newest valid state of one slave stream (a
-    // restarted slave is a new stream, heard once the old one is silent).
-    bool fresh = false;
-    const std::size_t n = states.take(batch);
-    for (std::size_t i = 0; i < n; ++i) {
-      // A sample whose enum has no meaning is recorded and refused unread.
-      const bool readable = batch[i].wire_valid;
-      const RejectReason reason =
-          readable ? validator.check(batch[i].sample, monotonic_ns) : RejectReason::kBadEnum;
-      if (!readable) validator.count(RejectReason::kBadEnum);
-      recording.state_received({batch[i].sample, batch[i].source_stamp_ns,
-                                batch[i].reception_stamp_ns, reason == RejectReason::kNone,
-                                reason});
-      if (!readable) {
-        monitor.rejected_on_wire(now_ns, reason, "status", batch[i].wire_enum);
-        continue;
-      }
-      if (reason != RejectReason::kNone) {
-        monitor.rejected(now_ns, reason);
-        continue;
-      }
-      const SlaveState& s = batch[i].sample;
-      seen = {s.position_m, s.velocity_mps, s.acceleration_mps2};
-      slave_watch.slave_status(now_ns, s.status, monitor);
-      fresh = true;
-    }
-    const dds::EndpointStatus link = states.status();
-    monitor.update(now_ns, link);
-    slave_watch.update(monotonic_ns, now_ns, fresh, link, monitor);
-
-    // The source's time: seconds since the loop started, on the monotonic clock.
-    const double t_s = static_cast<double>(monotonic_ns - start_monotonic_ns) * 1e-9;
+    // The device's samples first: the source's output() reads them.
     if (operator_source.device != nullptr) {
       const std::size_t m = device_reader->take(device_batch);
       for (std::size_t i = 0; i < m; ++i) operator_source.device->push(device_batch[i].sample);
     }
-    const OperatorOutput op = op_source.output(t_s, seen);
+    // What the operator sees: the newest valid state of one slave stream (a
+    // restarted slave is a new stream, heard once the old one is silent);
+    // every received sample is recorded with its verdict (events.state_verdict).
+    const std::size_t n = states.take(batch);
+    for (std::size_t i = 0; i < n; ++i) {
+      inbound[i] = {batch[i].sample, batch[i].wire_valid, batch[i].wire_enum};
+    }
+    events.batch = std::span<const dds::Received<SlaveState>>(batch.data(), n);
+    const MasterTick& tick = site.tick(
+        {monotonic_ns, now_ns, std::span<const InboundSample<SlaveState>>(inbound.data(), n)},
+        events);
+    const dds::EndpointStatus link = states.status();
+    monitor.update(now_ns, link);
+    slave_watch.update(monotonic_ns, now_ns, tick.fresh, link, monitor);
+
     if (operator_source.device != nullptr && operator_source.device->stale() != device_stale) {
       device_stale = operator_source.device->stale();
       recording.event(
           now_ns, EventKind::kInfo, device_stale ? 1.0 : 0.0,
           device_stale ? "operator device stale: zero force commanded" : "operator device fresh");
     }
-    ForceCommand command;
-    command.seq = ++command_seq;
-    command.stamp_ns = now_ns;
-    command.force_n = op.force_n;
-    command.force_dot_nps = op.force_dot_nps;
-    command.force_ddot_nps2 = op.force_ddot_nps2;
-    command.phase = op.phase;
-    command.stream_id = stream_id;
-    commands.write(command);
-    recording.command_sent(command, now_ns);
-    for (int step = 0; step <= std::min(missed, 100); ++step) {
-      op_source.step(t_s + step * dt_s, seen, dt_s);
-    }
+    commands.write(tick.command);
+    recording.command_sent(tick.command, now_ns);
+    site.advance(missed);
     return true;
   });
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
   std::uint64_t counts[kRejectReasonCount];
   for (int r = 0; r < kRejectReasonCount; ++r) {
-    counts[r] = validator.rejected(static_cast<RejectReason>(r));
+    counts[r] = site.validator().rejected(static_cast<RejectReason>(r));
   }
   monitor.print_summary("states", counts);
   if (operator_source.device != nullptr) {

@@ -6,12 +6,15 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <span>
 
 #include "common/core/control/controller_registry.hpp"
+#include "common/core/link/link_layers.hpp"
 #include "common/core/safety/safety_supervisor.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/sim/simulator.hpp"
 #include "common/core/sim/slave_system.hpp"
+#include "common/core/site/slave_site.hpp"
 #include "common/edge/cli/program_options.hpp"
 #include "common/edge/cli/scenario_options.hpp"
 #include "common/edge/config/scenario_io.hpp"
@@ -26,6 +29,37 @@
 namespace ffteleop {
 namespace {
 
+// The slave site's events, to the recording (each sample with its verdict)
+// and the EventMonitor (events and notices), as the loop wrote them inline.
+class SlaveLoopEvents final : public SlaveSiteEvents {
+ public:
+  SlaveLoopEvents(RecordingWriter& recording, EventMonitor& monitor)
+      : recording_(recording), monitor_(monitor) {}
+
+  std::span<const dds::Received<ForceCommand>> batch;  // this tick's samples
+
+  void command_verdict(std::size_t i, RejectReason reason) override {
+    const dds::Received<ForceCommand>& r = batch[i];
+    recording_.command_received(
+        {r.sample, r.source_stamp_ns, r.reception_stamp_ns, reason == RejectReason::kNone, reason});
+  }
+  void rejected(std::int64_t wall_ns, RejectReason reason) override {
+    monitor_.rejected(wall_ns, reason);
+  }
+  void rejected_on_wire(std::int64_t wall_ns, RejectReason reason, const char* field,
+                        std::int64_t wire_value) override {
+    monitor_.rejected_on_wire(wall_ns, reason, field, wire_value);
+  }
+  void status_changed(std::int64_t wall_ns, const SupervisorOutput& safety) override {
+    monitor_.status_changed(wall_ns, safety);
+  }
+  void fault(std::int64_t wall_ns, const char* why) override { monitor_.fault(wall_ns, why); }
+
+ private:
+  RecordingWriter& recording_;
+  EventMonitor& monitor_;
+};
+
 int run(int argc, char** argv) {
   SlaveOptions options;
   if (!options.parse(argc, argv)) return 0;
@@ -39,19 +73,17 @@ int run(int argc, char** argv) {
   dds::StateWriter states(participant);
   RecordingWriter recording = program.recording(options.live, options.header(argc, argv));
 
-  SlaveSystem slave(scenario, make_controller(options.controller, scenario));
-  CommandValidator validator(scenario.safety);
-  SafetySupervisor supervisor(scenario.safety);
-  EventMonitor monitor(recording, program.name(), &program.notices());  // DDS status → events
-  std::array<dds::Received<ForceCommand>, 64> batch;
-  ForceCommand newest;  // last accepted command; zero force until the first
+  // The slave end: validation, link port, safe hold, FAULT, the state to send
+  // (common/core/site/slave_site.hpp, the same class `ffteleop sim` runs).
   const std::uint64_t stream_id = draw_stream_id();  // this incarnation's state stream
-  std::uint64_t state_seq = 0;
-  bool fault = false;
-  SlaveOutput last_good = slave.output(ForceCommand{});  // what a FAULT state reports
+  SlaveSite site(scenario, make_controller(options.controller, scenario), make_slave_port(scenario),
+                 {false, stream_id});
+  EventMonitor monitor(recording, program.name(), &program.notices());  // DDS status → events
+  SlaveLoopEvents events(recording, monitor);
+  std::array<dds::Received<ForceCommand>, 64> batch;
+  std::array<InboundSample<ForceCommand>, 64> inbound;
 
   const std::int64_t period_ns = step_ns(scenario);
-  const double dt_s = static_cast<double>(period_ns) * 1e-9;
   program.enter_realtime();  // this thread only: every other one exists now
   const std::int64_t end_ns =
       options.duration_s > 0 ? rt::monotonic_ns() + seconds_to_ns(options.duration_s) : 0;
@@ -66,82 +98,36 @@ int run(int argc, char** argv) {
     const std::int64_t wall_ns = rt::realtime_ns();
     if (missed > 0) recording.event(wall_ns, EventKind::kLoopOverrun, missed, "");
 
-    // Newest valid command; every received sample is recorded with its verdict.
-    bool accepted = false;
+    // Every received sample is recorded with its verdict (events.command_verdict).
     const std::size_t n = commands.take(batch);
     for (std::size_t i = 0; i < n; ++i) {
-      // A sample whose enum has no meaning is recorded and refused unread.
-      const bool readable = batch[i].wire_valid;
-      const RejectReason reason =
-          readable ? validator.check(batch[i].sample, now_ns, wall_ns) : RejectReason::kBadEnum;
-      if (!readable) validator.count(RejectReason::kBadEnum);
-      recording.command_received({batch[i].sample, batch[i].source_stamp_ns,
-                                  batch[i].reception_stamp_ns, reason == RejectReason::kNone,
-                                  reason});
-      if (!readable) {
-        monitor.rejected_on_wire(wall_ns, reason, "phase", batch[i].wire_enum);
-      } else if (reason != RejectReason::kNone) {
-        monitor.rejected(wall_ns, reason);
-      }
-      if (reason == RejectReason::kNone) {
-        newest = batch[i].sample;
-        accepted = true;
-      }
+      inbound[i] = {batch[i].sample, batch[i].wire_valid, batch[i].wire_enum};
     }
+    events.batch = std::span<const dds::Received<ForceCommand>>(batch.data(), n);
     const dds::EndpointStatus link = commands.status();
     monitor.update(wall_ns, link);
-    const SupervisorOutput safety = supervisor.update(
-        {now_ns, accepted, link.deadline_missed_total, link.alive_writers > 0, newest.force_n});
-    if (safety.status_changed) monitor.status_changed(wall_ns, safety);
+    const SlaveTick& tick =
+        site.tick({now_ns,
+                   wall_ns,
+                   std::span<const InboundSample<ForceCommand>>(inbound.data(), n),
+                   {link.deadline_missed_total, link.alive_writers > 0}},
+                  events);
 
-    // Apply, publish, record, step. In FAULT the applied command is zero and
-    // the state reports the last finite output, so the master sees FAULT.
-    ForceCommand applied = SafetySupervisor::apply(newest, fault ? 0.0 : safety.hold_factor);
-    SlaveOutput out = slave.output(applied);
-    if (!fault && !is_finite(out)) {
-      fault = true;
-      monitor.fault(wall_ns, "non-finite controller output: controller diverged");
-      applied = SafetySupervisor::apply(newest, 0.0);
-    }
-    const double hold_factor = fault ? 0.0 : safety.hold_factor;
-    if (fault) {
-      out = last_good;
-      out.control_force_n = 0.0;
-      out.control_force_dot_nps = 0.0;
-    } else {
-      last_good = out;
-    }
-    SlaveState state;
-    state.seq = ++state_seq;
-    state.stamp_ns = wall_ns;
-    state.stream_id = stream_id;
-    state.command_seq = newest.seq;
-    state.command_stamp_ns = newest.stamp_ns;
-    state.position_m = out.position_m;
-    state.velocity_mps = out.velocity_mps;
-    state.acceleration_mps2 = out.acceleration_mps2;
-    state.measured_force_n = out.measured_force_n;
-    state.control_force_n = out.control_force_n;
-    state.desired_force_n = out.desired.force_n;
-    state.status = fault ? SlaveStatus::kFault : safety.status;
-    states.write(state);
-    recording.state_sent(state);
+    // Publish, record, step (the simulated robot keeps real time: missed
+    // ticks are integrated too; in FAULT it stays where it was last finite).
+    states.write(tick.state);
+    recording.state_sent(tick.state);
     DiagnosticValues diagnostics;  // none in FAULT
-    if (!fault) diagnostics.assign(slave.diagnostics(applied));
-    recording.slave_step({wall_ns, out, applied, state.status, hold_factor, diagnostics, now_ns});
-    if (fault) return go_on();  // the simulated robot stays where it was last finite
-    // The simulated robot keeps real time: missed ticks are integrated too.
-    for (int step = 0; step <= std::min(missed, 100); ++step) slave.step(applied, dt_s);
-    if (!slave.is_finite()) {
-      fault = true;
-      monitor.fault(wall_ns, "non-finite robot state: controller diverged");
-    }
+    if (!tick.fault) diagnostics.assign(tick.diagnostics);
+    recording.slave_step({wall_ns, tick.output, tick.applied, tick.state.status, tick.hold_factor,
+                          diagnostics, now_ns});
+    site.advance(missed, events);
     return go_on();
   });
   recording.event(rt::realtime_ns(), EventKind::kStop, rt::stop_signal(), "");
   std::uint64_t counts[kRejectReasonCount];
   for (int r = 0; r < kRejectReasonCount; ++r) {
-    counts[r] = validator.rejected(static_cast<RejectReason>(r));
+    counts[r] = site.validator().rejected(static_cast<RejectReason>(r));
   }
   monitor.print_summary("commands", counts);
   recording.close();

@@ -66,6 +66,9 @@ set_tests_properties(include_floors PROPERTIES LABELS lint WORKING_DIRECTORY ${C
 add_test(NAME doc_citations COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/doc_citations.sh)
 set_tests_properties(doc_citations PROPERTIES LABELS lint WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 ffteleop_unit_test(safety_test SOURCES unit/safety_test.cpp LIBS ffteleop_core ffteleop_rt)
+ffteleop_unit_test(site_test SOURCES unit/site_test.cpp LIBS ffteleop_core ffteleop_scenario_io)
+ffteleop_unit_test(site_no_alloc_test SOURCES unit/site_no_alloc_test.cpp support/alloc_counter.cpp
+  LIBS ffteleop_core)
 
 
 ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)

@@ -42,15 +42,43 @@ std::string trace_path_for(const std::string& path, const std::string& controlle
       .string();
 }
 
+// --idealized: the simulator without the safety path (common/core/site/slave_site.hpp).
+SimulatorOptions simulator_options;
+
 SimulationResult simulate(const Scenario& scenario, const std::string& controller,
                           const std::string& trace_path,
                           const std::optional<LinkImpairments>& link) {
-  Simulator simulator(scenario, controller, offline_links(scenario, link));
+  Simulator simulator(scenario, controller, offline_links(scenario, link), simulator_options);
   if (trace_path.empty()) return simulator.run();
   TraceCsvWriter trace(trace_path);
   SimulationResult result = simulator.run(&trace);
   trace.close();
   return result;
+}
+
+// `metrics_json` (one object) with the run's safety counts added as "safety".
+std::string with_safety_json(std::string metrics_json, const SafetyCounts& c) {
+  auto by_reason = [](const std::array<std::uint64_t, kRejectReasonCount>& counts) {
+    std::string out = "{";
+    for (int r = 1; r < kRejectReasonCount; ++r) {
+      out += std::string(r > 1 ? ", " : "") + "\"" +
+             std::string(reject_reason_name(static_cast<RejectReason>(r))) +
+             "\": " + std::to_string(counts[r]);
+    }
+    return out + "}";
+  };
+  char hold[32];
+  std::snprintf(hold, sizeof hold, "%.3f", c.safe_hold_s);
+  const std::string safety =
+      std::string("\"safety\": {\"idealized\": ") + (c.idealized ? "true" : "false") +
+      ", \"commands_accepted\": " + std::to_string(c.commands[0]) +
+      ", \"commands_refused\": " + by_reason(c.commands) +
+      ", \"states_accepted\": " + std::to_string(c.states[0]) +
+      ", \"states_refused\": " + by_reason(c.states) + ", \"safe_hold_s\": " + hold +
+      ", \"safe_hold_entries\": " + std::to_string(c.safe_hold_entries) +
+      ", \"deadline_misses\": " + std::to_string(c.deadline_misses) + "}";
+  if (!metrics_json.empty() && metrics_json.back() == '}') metrics_json.pop_back();
+  return metrics_json + ", " + safety + "}";
 }
 
 void print_human(const Scenario& scenario, const SimulationResult& r) {
@@ -112,6 +140,7 @@ int run_sim_command(int argc, char** argv) {
   std::string plot_dir;
   std::string report_dir;
   bool json = false;
+  bool idealized = false;
   std::string netem_forward, netem_backward;
 
   po::options_description options(
@@ -123,8 +152,11 @@ int run_sim_command(int argc, char** argv) {
       controller_choices().c_str())(
       "trace", po::value(&trace_path),
       "write the slave trajectory as CSV (several controllers: FILE-<controller>.csv)")(
-      "json", po::bool_switch(&json), "print one JSON metrics object per controller")(
-      "plot", po::value(&plot_dir), "write paper-style figures (PNG) into DIR")(
+      "json", po::bool_switch(&json),
+      "print one JSON metrics object per controller (with the safety path's counts)")(
+      "idealized", po::bool_switch(&idealized),
+      "bypass the safety path (validators, safe hold): every command applied in full on "
+      "arrival")("plot", po::value(&plot_dir), "write paper-style figures (PNG) into DIR")(
       "report", po::value(&report_dir),
       "write DIR/report.md: claim table, metrics and figures for the configured scenario "
       "and paper-calibrated (runs every registered controller)")(
@@ -142,6 +174,7 @@ int run_sim_command(int argc, char** argv) {
     return 0;
   }
   po::notify(vm);
+  simulator_options.idealized = idealized;
 
   const Scenario scenario = scenario_options.resolve();
   if (scenario_options.print_config) {
@@ -198,7 +231,8 @@ int run_sim_command(int argc, char** argv) {
     }
     const SimulationResult r = simulate(scenario, name, path, link);
     if (json) {
-      std::cout << metrics_to_json(name, scenario.name, r.metrics) << "\n";
+      std::cout << with_safety_json(metrics_to_json(name, scenario.name, r.metrics), r.safety)
+                << "\n";
     } else {
       print_human(scenario, r);
     }

@@ -14,17 +14,17 @@
 #include <mutex>
 #include <thread>
 
+#include "common/core/sim/simulator.hpp"
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
 #include "common/edge/rt/realtime.hpp"
-#include "common/edge/config/scenario_io.hpp"
-#include "common/core/sim/simulator.hpp"
 #include "ffteleop/version.hpp"
-#include "lab/sweep/experiment.hpp"
-#include "lab/live/live_run.hpp"
-#include "lab/sweep/progress.hpp"
 #include "lab/analysis/recording_analysis.hpp"
+#include "lab/live/live_run.hpp"
 #include "lab/report/report.hpp"
 #include "lab/report/sweep_report.hpp"
+#include "lab/sweep/experiment.hpp"
+#include "lab/sweep/progress.hpp"
 #include "lab/sweep/sweep_results.hpp"
 
 namespace ffteleop {
@@ -40,9 +40,14 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// --idealized: offline points without the safety path (common/core/site/slave_site.hpp).
+// Set before the worker threads start; read-only after.
+SimulatorOptions offline_simulator_options;
+
 SweepOutcome run_offline(const SweepPoint& p, double divergence_speed_mps) {
   const Clock::time_point start = Clock::now();
-  Simulator simulator(p.scenario, p.controller, offline_links(p.scenario, p.link));
+  Simulator simulator(p.scenario, p.controller, offline_links(p.scenario, p.link),
+                      offline_simulator_options);
   SweepOutcome o;
   o.metrics = simulator.run().metrics;
   o.diverged = is_diverged(o.metrics, divergence_speed_mps);
@@ -242,7 +247,10 @@ int run_sweep_command(int argc, char** argv) {
       "--live: DDS domain of the master side (the slave side is DOMAIN + 1)")(
       "restart", po::bool_switch(&restart), "discard the results already in OUT")(
       "list", po::bool_switch(&list), "print the points and exit")(
-      "no-plot", "skip the figures (and the report's figures)");
+      "idealized", po::bool_switch(&offline_simulator_options.idealized),
+      "offline: bypass the safety path (validators, safe hold); use a separate OUT, the "
+      "resume check does not tell the two apart")("no-plot",
+                                                  "skip the figures (and the report's figures)");
   po::options_description hidden;
   hidden.add_options()("experiment", po::value(&file));
   po::options_description all;

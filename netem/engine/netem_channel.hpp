@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -74,6 +75,30 @@ class NetemChannel final : public Channel<Sample> {
     delivered_any_ = true;
     last_delivered_index_ = newest->index;
     return std::move(newest->sample);
+  }
+
+  // What a DDS KEEP_LAST 1 reader taken once per tick hands over (the live
+  // slave's and master's readers): each released copy replaces the one
+  // before it in the single history slot, so the copy released last is
+  // handed over, whether or not it is newer than the one handed over before
+  // (the receiving end's validator refuses an old one, docs/reliability.md).
+  // The offline simulator's safety path reads through this; receive() keeps
+  // the newest seq instead (the idealized reader).
+  std::size_t receive_all(std::int64_t now_ns, std::span<Sample> out) override {
+    std::optional<QueuedCopy<Sample>> last;
+    queue_.release_due(now_ns, [&](QueuedCopy<Sample>&& copy) {
+      ++counters_.forwarded;
+      if (last) ++counters_.superseded;
+      last = std::move(copy);
+    });
+    if (!last || out.empty()) return 0;
+    ++counters_.delivered;
+    if (!delivered_any_ || last->index > last_delivered_index_) {
+      last_delivered_index_ = last->index;
+      delivered_any_ = true;
+    }
+    out[0] = std::move(last->sample);
+    return 1;
   }
 
   const NetemChannelCounters& counters() const { return counters_; }

@@ -4,8 +4,11 @@
 // is below; the netem impairment engine implements the same interface.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace ffteleop {
@@ -17,6 +20,17 @@ class Channel {
   virtual void send(std::int64_t now_ns, const Sample& sample) = 0;
   // The newest sample delivered at or before now, if any arrived since the last call.
   virtual std::optional<Sample> receive(std::int64_t now_ns) = 0;
+  // Every sample the receiving end's reader hands over at now, in arrival
+  // order, into `out` (at most out.size()); returns how many. By default the
+  // one receive() returns; a channel that models a reader which also hands
+  // over late (reordered) copies, as DDS does, overrides it.
+  virtual std::size_t receive_all(std::int64_t now_ns, std::span<Sample> out) {
+    if (out.empty()) return 0;
+    std::optional<Sample> newest = receive(now_ns);
+    if (!newest) return 0;
+    out[0] = *newest;
+    return 1;
+  }
 };
 
 // Delivers every sample exactly `delay_ns` after it was sent, in order. A ring
