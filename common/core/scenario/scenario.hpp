@@ -105,7 +105,8 @@ struct ActuatorParams {
 };
 
 // The live slave's safe hold (ACTIVE → SAFE_HOLD → ACTIVE) and command checks.
-// Live only: the offline simulator's links never go silent.
+// Live, and offline unless idealized (the Simulator runs the same SlaveSite,
+// common/core/site/slave_site.hpp).
 struct SafetyParams {
   // Our freshness watchdog: no accepted command for this long → SAFE_HOLD. Fast
   // DDS counts a deadline only after a first sample and fires ~1 ms early.
