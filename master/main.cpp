@@ -71,6 +71,9 @@ int run(int argc, char** argv) {
   // The operator source (--operator, docs/operator-sources.md); with a device,
   // its samples come from ffteleop/operator_force.
   OperatorSourceSet operator_source = make_operator_source(options);
+  if (!operator_source.warning.empty()) {
+    std::cerr << "ffteleop-master: warning: " << operator_source.warning << "\n";
+  }
   std::optional<dds::OperatorForceReader> device_reader;
   if (operator_source.device != nullptr) device_reader.emplace(participant);
   RecordingWriter recording = program.recording(options.live, options.header(argc, argv));

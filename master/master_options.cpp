@@ -89,6 +89,13 @@ OperatorSourceSet make_operator_source(const MasterOptions& options) {
             "max_abs_operator_force_rate_nps");
       check(p.force_ddot_nps2, limits.max_abs_operator_force_accel_nps2, "|d2Fh/dt2| (N/s2)",
             "max_abs_operator_force_accel_nps2");
+      if (p.force_n > 1.01 * p.sample_force_n) {
+        std::ostringstream m;
+        m << options.profile_path << ": the spline overshoots the samples: peak |Fh| " << p.force_n
+          << " N against " << p.sample_force_n
+          << " N in the file; sample more densely around corners (docs/operator-sources.md)";
+        set.warning = m.str();
+      }
       set.source = std::move(profile);
       break;
     }

@@ -38,6 +38,7 @@ struct MasterOptions {
 struct OperatorSourceSet {
   std::unique_ptr<OperatorSource> source;
   ExternalDeviceSource* device = nullptr;
+  std::string warning;  // non-empty: a profile's spline overshoots its samples by > 1 %
 };
 OperatorSourceSet make_operator_source(const MasterOptions& options);
 

@@ -167,7 +167,8 @@ ffteleop_unit_test(event_monitor_test SOURCES unit/event_monitor_test.cpp LIBS f
 # Operator sources: the model adapter, force profiles (spline, CSV), external devices.
 ffteleop_unit_test(operator_source_test SOURCES unit/operator_source_test.cpp LIBS ffteleop_core ffteleop_scenario_io)
 ffteleop_unit_test(operator_source_alloc_test SOURCES unit/operator_source_alloc_test.cpp support/alloc_counter.cpp LIBS ffteleop_core)
-add_test(NAME operator_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/operator_cli_test.sh $<TARGET_FILE:ffteleop-master>)
+add_test(NAME operator_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/operator_cli_test.sh
+  $<TARGET_FILE:ffteleop-master> $<TARGET_FILE:ffteleop>)
 set_tests_properties(operator_cli PROPERTIES LABELS integration TIMEOUT 60)
 if(FFTELEOP_BUILD_LIVE_TESTS)
 # The stand-in haptic device (docs/operator-sources.md) and the live test of

@@ -4,13 +4,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "common/core/control/controller_registry.hpp"
 #include "common/core/metrics/claims.hpp"
+#include "common/core/model/force_profile_source.hpp"
 #include "common/core/sim/simulator.hpp"
 #include "common/edge/cli/scenario_options.hpp"
+#include "common/edge/config/force_profile_csv.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "lab/analysis/metrics_json.hpp"
 #include "lab/analysis/trace_csv.hpp"
@@ -44,6 +47,8 @@ std::string trace_path_for(const std::string& path, const std::string& controlle
 
 // --idealized: the simulator without the safety path (common/core/site/slave_site.hpp).
 SimulatorOptions simulator_options;
+// --operator profile:FILE (docs/operator-sources.md); simulator_options points at it.
+std::unique_ptr<ForceProfileSource> profile_source;
 
 SimulationResult simulate(const Scenario& scenario, const std::string& controller,
                           const std::string& trace_path,
@@ -142,6 +147,7 @@ int run_sim_command(int argc, char** argv) {
   bool json = false;
   bool idealized = false;
   std::string netem_forward, netem_backward;
+  std::string operator_spec = "model";
 
   po::options_description options(
       "Usage: ffteleop sim [options]\n\n"
@@ -164,7 +170,12 @@ int run_sim_command(int argc, char** argv) {
       "master -> slave through the netem engine with this spec or schedule (docs/interfaces.md), "
       "e.g. 'delay 100ms 10ms distribution normal loss 5%'; the other direction, if not "
       "given, gets 'delay <its link delay>'")("netem-backward", po::value(&netem_backward),
-                                              "slave -> master, the same way");
+                                              "slave -> master, the same way")(
+      "operator", po::value(&operator_spec)->default_value(operator_spec),
+      "where Fh comes from, see docs/operator-sources.md:\n"
+      "model: the paper's operator model (default);\n"
+      "profile:FILE: a force profile, CSV t_s,force_n[,phase] with t in s since the start, "
+      "joined by a clamped cubic spline and held before and after (device is live only)");
   scenario_options.add_to(options);
 
   po::variables_map vm;
@@ -175,6 +186,15 @@ int run_sim_command(int argc, char** argv) {
   }
   po::notify(vm);
   simulator_options.idealized = idealized;
+  if (operator_spec.rfind("profile:", 0) == 0 && operator_spec.size() > 8) {
+    if (vm.count("report")) throw po::error("--report runs the paper's operator: no --operator");
+    profile_source =
+        std::make_unique<ForceProfileSource>(read_force_profile_csv(operator_spec.substr(8)));
+    simulator_options.operator_source = profile_source.get();
+  } else if (operator_spec != "model") {
+    throw po::error("--operator '" + operator_spec +
+                    "': offline, allowed are model and profile:FILE (device is live only)");
+  }
 
   const Scenario scenario = scenario_options.resolve();
   if (scenario_options.print_config) {

@@ -115,6 +115,18 @@ TEST(ForceProfileSource, ClampedReproducesACubicWithFlatEndsExactly) {
   EXPECT_NEAR(p.peaks().force_n, 0.4, 1e-15);
   EXPECT_NEAR(p.peaks().force_dot_nps, 0.6, 1e-13);  // at t = 0.5
   EXPECT_NEAR(p.peaks().force_ddot_nps2, 2.4, 1e-12);
+  EXPECT_EQ(p.peaks().sample_force_n, 0.4);
+}
+
+TEST(ForceProfileSource, PeaksShowTheOvershootOfSparseCorners) {
+  // A ramp then a plateau in three samples: the C² spline overshoots the
+  // plateau (the price of continuous F̈h; docs/operator-sources.md).
+  ForceProfileSource p(std::vector<ForceProfileSample>{{0.0, 0.0}, {1.0, 0.002}, {5.0, 0.002}});
+  EXPECT_EQ(p.peaks().sample_force_n, 0.002);
+  EXPECT_GT(p.peaks().force_n, 0.003);
+  double seen = 0.0;
+  for (double t = 0.0; t < 5.0; t += 0.001) seen = std::max(seen, p.output(t, {}).force_n);
+  EXPECT_NEAR(seen, p.peaks().force_n, 1e-9);  // the peak is the spline's, found exactly
 }
 
 TEST(ForceProfileSource, SineAt1kHzWithinTheSplineErrorBounds) {

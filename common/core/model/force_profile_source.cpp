@@ -125,6 +125,7 @@ void ForceProfileSource::find_peaks() {
   const std::size_t n = t_.size();
   for (std::size_t i = 0; i < n; ++i) {
     peaks_.force_n = std::max(peaks_.force_n, std::abs(y_[i]));
+    peaks_.sample_force_n = std::max(peaks_.sample_force_n, std::abs(y_[i]));
     peaks_.force_ddot_nps2 = std::max(peaks_.force_ddot_nps2, std::abs(m_[i]));
   }
   for (std::size_t i = 0; i + 1 < n; ++i) {

@@ -61,8 +61,11 @@ class ForceProfileSource final : public OperatorSource {
   // is piecewise linear, so its peak is at a sample; Ḟh's and Fh's are at a
   // sample or where the next derivative crosses zero inside an interval).
   // For checking a profile against the safety limits before a run.
+  // sample_force_n is the largest |Fh| of the samples themselves: a spline
+  // through sparse samples with corners overshoots them (force_n above it).
   struct Peaks {
     double force_n = 0.0;
+    double sample_force_n = 0.0;
     double force_dot_nps = 0.0;
     double force_ddot_nps2 = 0.0;
   };

@@ -115,7 +115,10 @@ Simulator::Simulator(const Scenario& scenario, std::string controller, Simulatio
 }
 
 SimulationResult Simulator::run(TraceObserver* observer) {
-  OperatorModelSource source(scenario_.operator_model);
+  OperatorModelSource model_source(scenario_.operator_model);
+  OperatorSource& source =
+      options_.operator_source != nullptr ? *options_.operator_source : model_source;
+  source.reset();
   std::unique_ptr<MasterController> master_controller =
       options_.master_controller != nullptr
           ? std::make_unique<BorrowedMasterController>(*options_.master_controller)

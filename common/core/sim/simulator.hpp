@@ -20,6 +20,7 @@
 #include "common/core/master/master_controller.hpp"
 #include "common/core/metrics/metrics.hpp"
 #include "common/core/model/operator_model.hpp"
+#include "common/core/model/operator_source.hpp"
 #include "common/core/model/samples.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/scenario/scenario.hpp"
@@ -88,6 +89,9 @@ struct SimulatorOptions {
   MasterController* master_controller = nullptr;
   MasterPort* master_port = nullptr;
   SlavePort* slave_port = nullptr;
+  // The operator source instead of the scenario's operator model (a force
+  // profile, docs/operator-sources.md); reset() at the start of every run().
+  OperatorSource* operator_source = nullptr;
 };
 
 class Simulator {
