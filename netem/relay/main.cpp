@@ -232,7 +232,10 @@ struct NetemOptions {
         "rt", po::bool_switch(&rt.enabled), "SCHED_FIFO + mlockall (warns if not permitted)")(
         "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
         "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
-                                         "pin to this CPU (-1: no pinning)");
+                                         "pin to this CPU (-1: no pinning)")(
+        "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
+        "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
+        "(0: normal scheduling)");
     network_cli.add_to(options, "netem");
     po::variables_map vm;
     if (!parse_command_line(argc, argv, options, "ffteleop-netem", vm)) return false;
@@ -244,6 +247,10 @@ struct NetemOptions {
     if (stats_interval_s < 0) throw po::error("--stats-interval-s must be >= 0");
     if (duration_s < 0) throw po::error("--duration must be >= 0");
     if (wait_for_slave_ms < 0) throw po::error("--wait-for-slave-ms must be >= 0");
+    if (rt.dds_priority < 0 || (rt.dds_priority > 0 && rt.dds_priority >= rt.priority)) {
+      throw po::error("--rt-dds-priority must be 0 or below --rt-priority (" +
+                      std::to_string(rt.priority) + ")");
+    }
     if (!config_path.empty()) impairments = load_config(config_path);
     if (vm.count("forward")) impairments.forward = parse_direction(forward_text, "--forward");
     if (vm.count("backward")) impairments.backward = parse_direction(backward_text, "--backward");

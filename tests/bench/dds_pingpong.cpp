@@ -23,7 +23,10 @@
 //   scaffold) raises and pins only the main (writing) thread once the
 //   participant exists, so Fast DDS's threads stay SCHED_OTHER on every CPU;
 //   `process` applies them before the participant is made, so every Fast DDS
-//   thread inherits SCHED_FIFO and the pin (what the live programs did before).
+//   thread inherits SCHED_FIFO and the pin (what the live programs did before);
+//   `split` makes Fast DDS's threads SCHED_FIFO at --dds-priority (default
+//   the loop's minus 10) on every CPU, then the main thread alone gets the
+//   loop's priority and the pin (the live programs with --rt-dds-priority).
 #include <time.h>
 
 #include <algorithm>
@@ -78,6 +81,7 @@ struct Options {
   std::string profiles;
   std::string qos = "bare";
   std::string rt_scope = "thread";
+  int dds_priority = -1;  // split: -1 = the loop's priority - 10
   ffteleop::rt::RtOptions rt;
 };
 
@@ -98,6 +102,8 @@ Options parse(int argc, char** argv) {
       o.qos = value;
     } else if (flag == "--rt-scope") {
       o.rt_scope = value;
+    } else if (flag == "--dds-priority") {
+      o.dds_priority = std::atoi(value.c_str());
     } else if (flag == "--rt-priority") {
       o.rt.priority = std::atoi(value.c_str());
     } else if (flag == "--cpu") {
@@ -121,11 +127,11 @@ Options parse(int argc, char** argv) {
   if ((o.role != "ping" && o.role != "pong") || args.size() % 2 != 0 || o.count <= 0 ||
       o.rate_hz <= 0 || o.warmup < 0 || o.warmup >= o.count ||
       (o.qos != "bare" && o.qos != "profiles") ||
-      (o.rt_scope != "thread" && o.rt_scope != "process")) {
+      (o.rt_scope != "thread" && o.rt_scope != "process" && o.rt_scope != "split")) {
     fail(
         "usage: dds_pingpong --role ping|pong [--domain N] [--count N] [--rate-hz HZ] "
         "[--warmup N] [--profiles FILE] [--qos bare|profiles] [--rt] [--rt-priority N] "
-        "[--cpu N] [--rt-scope thread|process]");
+        "[--cpu N] [--rt-scope thread|process|split] [--dds-priority N]");
   }
   if (o.profiles.empty()) o.profiles = ffteleop::dds::default_profiles_file();
   return o;
@@ -134,6 +140,20 @@ Options parse(int argc, char** argv) {
 void apply_rt(const Options& o) {
   for (const std::string& w : ffteleop::rt::apply_rt_options(o.rt)) {
     std::fprintf(stderr, "dds_pingpong: warning: %s\n", w.c_str());
+  }
+}
+
+// Before the participant: what Fast DDS's threads inherit.
+void apply_rt_before(const Options& o) {
+  if (o.rt_scope == "process") {
+    apply_rt(o);
+  } else if (o.rt_scope == "split" && o.rt.enabled) {
+    ffteleop::rt::RtOptions dds = o.rt;
+    dds.cpu = -1;
+    dds.priority = o.dds_priority >= 0 ? o.dds_priority : std::max(1, o.rt.priority - 10);
+    for (const std::string& w : ffteleop::rt::apply_rt_options(dds)) {
+      std::fprintf(stderr, "dds_pingpong: warning: %s\n", w.c_str());
+    }
   }
 }
 
@@ -272,10 +292,10 @@ class PingListener : public fdds::DataReaderListener {
 
 int run_pong(const Options& o) {
   PongListener listener;
-  if (o.rt_scope == "process") apply_rt(o);
+  apply_rt_before(o);
   Node node(o, &listener);
   listener.writer = node.writer();
-  if (o.rt_scope == "thread") apply_rt(o);
+  if (o.rt_scope != "process") apply_rt(o);
   std::printf("pong: domain %d, profiles %s, qos %s, waiting for ping\n", o.domain,
               o.profiles.c_str(), o.qos.c_str());
   std::fflush(stdout);
@@ -300,9 +320,9 @@ int run_pong(const Options& o) {
 
 int run_ping(const Options& o) {
   PingListener listener(o.count);
-  if (o.rt_scope == "process") apply_rt(o);
+  apply_rt_before(o);
   Node node(o, &listener);
-  if (o.rt_scope == "thread") apply_rt(o);
+  if (o.rt_scope != "process") apply_rt(o);
   const std::int64_t t0 = monotonic_ns();
   if (!node.wait_matched(30s)) fail("no pong matched within 30 s (start the pong first)");
   std::printf("ping: matched in %.1f ms; %ld round trips at %ld Hz\n",

@@ -8,6 +8,9 @@
 #   * that thread alone is pinned: Cpus_allowed_list is "0";
 #   * every other thread (Fast DDS's, ffteleop-rec, ffteleop-notice, ...) is
 #     SCHED_OTHER with the CPUs the test itself has.
+# Then a slave with --rt-dds-priority: Fast DDS's threads SCHED_FIFO at that
+# priority on every CPU, the loop alone at --rt-priority and pinned, the
+# recorder and the notice thread still SCHED_OTHER.
 # Needs SCHED_FIFO (root or CAP_SYS_NICE) and two CPUs, else exit 77 (skip).
 # Usage: rt_threads_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
 set -u
@@ -103,6 +106,37 @@ for name in slave netem master; do
   check "$name: no warning about the real-time settings" \
     sh -c "! grep -q 'warning' '$TMP/$name.log'" || cat "$TMP/$name.log"
 done
+
+# ------------------------------------------------------------ --rt-dds-priority
+DDS_PRIO=41
+"$BIN/ffteleop-slave" $RT --rt-dds-priority $DDS_PRIO --duration 30 --domain $((DOMAIN + 2)) \
+  --record "$TMP/slave2.rec" >"$TMP/slave2.log" 2>&1 &
+slave2=$!
+PIDS="$PIDS $slave2"
+i=0
+while [ $i -lt 100 ]; do
+  size=$(stat -c %s "$TMP/slave2.rec" 2>/dev/null || echo 0)
+  [ "$size" -gt 20000 ] && break
+  sleep 0.1
+  i=$((i + 1))
+done
+threads "$slave2" >"$TMP/slave2.threads"
+echo "slave --rt-dds-priority $DDS_PRIO (pid $slave2): tid policy rt_priority cpus name"
+sed 's/^/  /' "$TMP/slave2.threads"
+check "dds priority: the loop thread alone is at $PRIO and pinned to CPU 0" \
+  awk -v pid="$slave2" -v prio="$PRIO" '($1 == pid) != ($2 == 1 && $3 == prio && $4 == "0") { bad = 1 }
+    END { exit bad }' "$TMP/slave2.threads"
+check "dds priority: Fast DDS's threads are SCHED_FIFO $DDS_PRIO on all CPUs" \
+  awk -v pid="$slave2" -v prio="$DDS_PRIO" -v all="$ALL_CPUS" '$1 != pid && $5 == "ffteleop-slave" {
+      n++; if ($2 != 1 || $3 != prio || $4 != all) bad = 1 } END { exit bad || n < 2 }' \
+  "$TMP/slave2.threads"
+check "dds priority: the recorder and the notice thread stay SCHED_OTHER on all CPUs" \
+  awk -v all="$ALL_CPUS" '$5 ~ /^ffteleop-(rec|notic)/ { n++; if ($2 != 0 || $4 != all) bad = 1 }
+    END { exit bad || n != 2 }' "$TMP/slave2.threads"
+"$BIN/ffteleop-slave" --rt --rt-priority 50 --rt-dds-priority 50 --duration 1 \
+  --record "$TMP/slave3.rec" >"$TMP/slave3.log" 2>&1
+rc=$?
+check "dds priority not below --rt-priority: refused (exit $rc)" [ "$rc" -eq 2 ]
 
 [ $fail -eq 0 ] && echo "all real-time thread checks passed"
 exit $fail

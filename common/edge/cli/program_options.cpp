@@ -23,7 +23,10 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "SCHED_FIFO + mlockall (warns and goes on if not permitted)")(
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
       "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
-                                       "pin to this CPU (-1: no pinning)");
+                                       "pin to this CPU (-1: no pinning)")(
+      "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
+      "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
+      "(0: normal scheduling)");
   network_cli_.add_to(options, role);
 }
 
@@ -31,6 +34,10 @@ void LiveOptions::validate() {
   network = network_cli_.resolve();
   if (record_path.empty()) {
     throw po::error("--record: expected a file name (the recording is how a run is checked)");
+  }
+  if (rt.dds_priority < 0 || (rt.dds_priority > 0 && rt.dds_priority >= rt.priority)) {
+    throw po::error("--rt-dds-priority must be 0 or below --rt-priority (" +
+                    std::to_string(rt.priority) + ")");
   }
 }
 

@@ -17,6 +17,12 @@ struct RtOptions {
   bool enabled = false;  // --rt: SCHED_FIFO + mlockall
   int priority = 80;     // SCHED_FIFO priority
   int cpu = -1;          // pin to this CPU (with or without --rt); -1: no pinning
+  // With --rt: SCHED_FIFO priority, on every CPU, for the threads made before
+  // the loop turns real-time (Fast DDS's receive and event threads); 0: they
+  // keep normal scheduling. Below `priority`, so they never delay the loop,
+  // and above every SCHED_OTHER thread, so a loaded machine does not delay
+  // them (docs/realtime.md, "Transport").
+  int dds_priority = 0;
 };
 
 // Applies what it can; returns one warning per thing not permitted (never throws).
