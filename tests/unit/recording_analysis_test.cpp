@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/core/control/controller_registry.hpp"
 #include "common/core/sim/simulator.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
@@ -239,6 +240,26 @@ TEST(RecordingAnalysis, TheScenarioComesFromTheHeader) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("slave.ffrec: header scenario:1:"), std::string::npos)
         << e.what();
+  }
+}
+
+// The controller name a slave recording stores is looked up in the registry;
+// one this build does not register is an error naming the registered ones.
+TEST(RecordingAnalysis, AnUnregisteredControllerInTheHeaderIsAClearError) {
+  Recording slave = recording("slave", Scenario{});
+  slave.header.controller = "pid";
+  try {
+    analyze_run({nullptr, &slave});
+    FAIL() << "analysed a recording of an unknown controller";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(
+        message.find("slave.ffrec: header controller: unknown controller 'pid' (registered: "),
+        std::string::npos)
+        << message;
+    for (const std::string& name : controller_registry().names()) {
+      EXPECT_NE(message.find(name), std::string::npos) << message;
+    }
   }
 }
 
