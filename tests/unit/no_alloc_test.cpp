@@ -2,6 +2,8 @@
 // the calling thread allocates nothing in
 //   * SlaveSystem::output / step / diagnostics, for every registered controller
 //     and both presets;
+//   * SlaveSite::tick / advance (what the live slave's loop runs), with
+//     accepted, rejected and unreadable commands and a silence into safe hold;
 //   * the recorder's pushes (RecordingWriter command_received, state_sent,
 //     slave_step, command_sent, state_received, event);
 //   * EventMonitor's loop calls and the NoticeQueue's pushes.
@@ -12,13 +14,17 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <thread>
 
 #include "common/core/control/controller_registry.hpp"
+#include "common/core/link/link_layers.hpp"
 #include "common/core/sim/slave_system.hpp"
+#include "common/core/site/slave_site.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/live/event_monitor.hpp"
 #include "common/edge/live/notice_queue.hpp"
@@ -122,6 +128,53 @@ INSTANTIATE_TEST_SUITE_P(Presets, SlaveSystemNoAlloc,
                            }
                            return name;
                          });
+
+// Counts nothing itself: the events of a tick, as a loop's recorder would get them.
+class NullSlaveEvents final : public SlaveSiteEvents {};
+
+TEST_P(SlaveSystemNoAlloc, SlaveSiteTickAndAdvanceOfEveryController) {
+  SKIP_WITHOUT_HOOKS();
+  const Scenario scenario = preset_scenario(GetParam());
+  for (const ControllerEntry& entry : controller_registry().entries()) {
+    SCOPED_TRACE(std::string(entry.name));
+    SlaveSite site(scenario, entry.make(scenario), make_slave_port(scenario), {false, 11});
+    NullSlaveEvents events;
+    std::array<InboundSample<ForceCommand>, 4> inbound{};
+    const std::int64_t t0 = 1'700'000'000'000'000'000LL;
+    double sink = 0.0;
+    auto tick = [&](int k) {
+      const std::int64_t now = 1'000'000LL * (k + 1);
+      std::size_t n = 0;
+      // Commands for 400 ticks, then 100 without (watchdog: safe hold), ...
+      if (k % 500 < 400) {
+        ForceCommand c = command_at(k);
+        c.stamp_ns = t0 + now - 200'000;  // 0.2 ms old
+        inbound[n++] = {c, true, 0};
+        if (k % 50 == 0) inbound[n++] = {c, true, 0};   // a duplicate: rejected
+        if (k % 70 == 0) inbound[n++] = {c, false, 9};  // unreadable: bad_enum
+      }
+      const SlaveTick& t =
+          site.tick({now,
+                     t0 + now,
+                     std::span<const InboundSample<ForceCommand>>(inbound.data(), n),
+                     {0, true}},
+                    events);
+      sink += t.state.position_m + t.hold_factor;
+      for (double d : t.diagnostics) sink += d;
+      site.advance(k % 97 == 0 ? 1 : 0, events);
+    };
+    for (int k = 0; k < kWarmup; ++k) tick(k);
+    std::int64_t allocations = 0;
+    {
+      AllocationCounter counter;
+      for (int k = kWarmup; k < kWarmup + kCounted; ++k) tick(k);
+      allocations = counter.count();
+    }
+    EXPECT_EQ(allocations, 0) << entry.name << ": allocations in " << kCounted << " ticks";
+    EXPECT_GT(site.validator().rejected(RejectReason::kBadEnum), 0u);
+    escape(&sink);
+  }
+}
 
 class RecorderNoAlloc : public ::testing::Test {
  protected:
