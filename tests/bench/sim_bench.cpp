@@ -1,5 +1,5 @@
 // Google Benchmark: one simulation step, and whole 60 s paper runs.
-// Targets (issue #2): a tuning-function step ≤ 1 µs; the three runs ≤ 150 ms together.
+// Targets: a tuning-function step ≤ 1 µs; the paper's three runs ≤ 150 ms together.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -150,6 +150,17 @@ TEST_F(ExperimentFile, AnUnknownControllerIsAnErrorListingTheRegisteredOnes) {
   }
 }
 
+// Each registered controller names its section of the scenario; the section
+// must exist there (so `--set <section>.<field>` and sweep axes reach it).
+TEST(ControllerSections, EveryRegisteredControllersParameterSectionIsInTheScenario) {
+  const std::string text = to_text(Scenario{});
+  for (const ControllerEntry& e : controller_registry().entries()) {
+    EXPECT_NE(text.find("\n" + std::string(e.parameter_section) + " {"), std::string::npos)
+        << e.name << ": no section '" << e.parameter_section << "' in\n"
+        << text;
+  }
+}
+
 struct BadFile {
   const char* text;
   const char* message;  // after "<path>"
