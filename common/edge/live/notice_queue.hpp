@@ -24,7 +24,7 @@ namespace ffteleop::live {
 class NoticeQueue {
  public:
   // Bytes of a line that are kept; a longer one is cut (and ends in "...").
-  static constexpr std::size_t kLineCapacity = 256;
+  static constexpr std::size_t kLineCapacity = 512;
 
   explicit NoticeQueue(std::string program, std::size_t capacity = 64,
                        std::chrono::milliseconds drain_period = std::chrono::milliseconds(10));
