@@ -15,7 +15,9 @@ bool SlaveOptions::parse(int argc, char** argv) {
       "Usage: ffteleop-slave [options]\n\n"
       "The robot side: reads ffteleop/command, runs the inner-loop controller and the\n"
       "simulated robot at the scenario's step (1 kHz), publishes ffteleop/state.\n"
-      "Enters SAFE_HOLD when commands stop; returns to ACTIVE when they resume.\n\nOptions");
+      "Enters SAFE_HOLD when commands stop; returns to ACTIVE when they resume.\n\n"
+      "Controllers (--controller NAME):\n" +
+      controller_list_text() + "\nOptions");
   options.add_options()("controller", po::value(&controller_text)->default_value(controller_text),
                         (controller_registry().joined_names(" | ") + " (the " +
                          std::string(controller_registry().kind()) + "s registered in this build)")

@@ -43,7 +43,9 @@ int run_run_command(int argc, char** argv) {
       "ffteleop-master as separate processes over Fast DDS, master and slave on separate\n"
       "domains so that every sample passes netem (one controller after another), then\n"
       "writes OUT/report.md with the live metrics next to the offline simulator's on the\n"
-      "same impairments.\n\nOptions");
+      "same impairments.\n\n"
+      "Controllers (--controller NAME, or all):\n" +
+      controller_list_text() + "\nOptions");
   options.add_options()("help,h", "show this help")(
       "controller", po::value(&controller)->default_value(controller),
       controller_choices().c_str())("out",

@@ -152,7 +152,9 @@ int run_sim_command(int argc, char** argv) {
   po::options_description options(
       "Usage: ffteleop sim [options]\n\n"
       "Runs the paper scenario offline in virtual time (lockstep, deterministic): the same\n"
-      "operator, channels, controllers and plant as the live executables.\n\nOptions");
+      "operator, channels, controllers and plant as the live executables.\n\n"
+      "Controllers (--controller NAME, or all):\n" +
+      controller_list_text() + "\nOptions");
   options.add_options()("help,h", "show this help")(
       "controller", po::value(&controller)->default_value(controller),
       controller_choices().c_str())(

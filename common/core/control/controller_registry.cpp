@@ -1,5 +1,6 @@
 #include "common/core/control/controller_registry.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "common/core/control/backstepping.hpp"
@@ -11,18 +12,16 @@ namespace {
 
 // The registered controllers, in the order `all` runs them and reports list them.
 const ControllerEntry kControllers[] = {
-    {"direct", "direct force application, Fc = Ks·Fh(t − T) (paper eq. 3)", "direct", "A",
+    {"direct", "direct force, Fc = Ks·Fh(t − T) (eq. 3)", "direct", "A",
      [](const Scenario& s) -> std::unique_ptr<Controller> {
        return std::make_unique<DirectForceController>(s.direct, s.actuator);
      }},
-    {"backstepping", "adaptive backstepping without tuning functions (over-parameterized)",
-     "backstepping", "B",
+    {"backstepping", "adaptive backstepping, no tuning functions", "backstepping", "B",
      [](const Scenario& s) -> std::unique_ptr<Controller> {
        return std::make_unique<BacksteppingController>(s.backstepping, s.actuator,
                                                        UpdateLaw::kOverParameterized);
      }},
-    {"tuning", "adaptive backstepping with tuning functions (the paper's method)", "backstepping",
-     "C",
+    {"tuning", "adaptive backstepping with tuning functions", "backstepping", "C",
      [](const Scenario& s) -> std::unique_ptr<Controller> {
        return std::make_unique<BacksteppingController>(s.backstepping, s.actuator,
                                                        UpdateLaw::kTuningFunctions);
@@ -48,6 +47,18 @@ std::vector<std::string> resolve_controller_names(std::string_view spec) {
 }
 
 std::string controller_choices() { return kRegistry.joined_names(" | ") + " | all"; }
+
+std::string controller_list_text() {
+  std::size_t width = 0;
+  for (const ControllerEntry& e : kRegistry.entries()) width = std::max(width, e.name.size());
+  std::string out;
+  for (const ControllerEntry& e : kRegistry.entries()) {
+    out += "  " + std::string(e.name) + std::string(width + 2 - e.name.size(), ' ') +
+           (e.paper_role.empty() ? "" : std::string(e.paper_role) + ": ") +
+           std::string(e.description) + " [" + std::string(e.parameter_section) + " {...}]\n";
+  }
+  return out;
+}
 
 const ControllerEntry* controller_for_role(std::string_view role) {
   for (const ControllerEntry& e : kRegistry.entries()) {

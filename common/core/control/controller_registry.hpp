@@ -37,6 +37,11 @@ std::vector<std::string> resolve_controller_names(std::string_view spec);
 // "direct | backstepping | tuning | all", for help texts.
 std::string controller_choices();
 
+// One line per registered controller, for help texts:
+// "  tuning        C: adaptive backstepping with ... [backstepping {...}]" (the
+// scenario section of its parameters).
+std::string controller_list_text();
+
 // The registered controller that plays the paper's role ("A", "B", "C"), or nullptr.
 const ControllerEntry* controller_for_role(std::string_view role);
 
