@@ -186,7 +186,7 @@ endif()
 if(FFTELEOP_BUILD_LIVE_TESTS)
 # Real-time settings on the loop thread only (docs/realtime.md): the real
 # programs with --rt --cpu 0, their threads read from /proc (root: SCHED_FIFO).
-add_test(NAME rt_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/rt_threads_test.sh ${CMAKE_BINARY_DIR}/bin 232)
+add_test(NAME rt_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/rt_threads_test.sh ${CMAKE_BINARY_DIR}/bin 206)
 set_tests_properties(rt_threads PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 # No heap allocation on the 1 kHz path (docs/realtime.md): counting operator

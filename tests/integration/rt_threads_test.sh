@@ -12,10 +12,10 @@
 # priority on every CPU, the loop alone at --rt-priority and pinned, the
 # recorder and the notice thread still SCHED_OTHER.
 # Needs SCHED_FIFO (root or CAP_SYS_NICE) and two CPUs, else exit 77 (skip).
-# Usage: rt_threads_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
+# Usage: rt_threads_test.sh BIN_DIR DOMAIN   (uses DOMAIN .. DOMAIN + 2)
 set -u
 BIN=$1
-DOMAIN=${2:-228}
+DOMAIN=${2:-206}
 PRIO=61
 . "$(dirname "$0")/../support/scratch.sh"
 . "$(dirname "$0")/../support/check.sh"
@@ -123,6 +123,8 @@ done
 threads "$slave2" >"$TMP/slave2.threads"
 echo "slave --rt-dds-priority $DDS_PRIO (pid $slave2): tid policy rt_priority cpus name"
 sed 's/^/  /' "$TMP/slave2.threads"
+check "dds priority: several threads ($(wc -l <"$TMP/slave2.threads"))" \
+  [ "$(wc -l <"$TMP/slave2.threads")" -ge 3 ] || cat "$TMP/slave2.log"
 check "dds priority: the loop thread alone is at $PRIO and pinned to CPU 0" \
   awk -v pid="$slave2" -v prio="$PRIO" '($1 == pid) != ($2 == 1 && $3 == prio && $4 == "0") { bad = 1 }
     END { exit bad }' "$TMP/slave2.threads"
