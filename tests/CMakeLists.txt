@@ -193,3 +193,4 @@ endif()
 # new and malloc on the calling thread (tests/support/alloc_counter.cpp).
 ffteleop_unit_test(no_alloc_test SOURCES unit/no_alloc_test.cpp support/alloc_counter.cpp
   LIBS ffteleop_live ffteleop_scenario_io)
+ffteleop_unit_test(notice_queue_test SOURCES unit/notice_queue_test.cpp LIBS ffteleop_live)
