@@ -229,10 +229,11 @@ struct NetemOptions {
         "stop after this many seconds of forwarding (0: until SIGINT/SIGTERM)")(
         "wait-for-slave-ms", po::value(&wait_for_slave_ms)->default_value(wait_for_slave_ms),
         "give up if no slave matches within this time (0: wait for ever)")(
-        "rt", po::bool_switch(&rt.enabled), "SCHED_FIFO + mlockall (warns if not permitted)")(
+        "rt", po::bool_switch(&rt.enabled),
+        "SCHED_FIFO for the forwarding thread + mlockall (warns if not permitted)")(
         "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
         "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
-                                         "pin to this CPU (-1: no pinning)")(
+                                         "pin the forwarding thread to this CPU (-1: no pinning)")(
         "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
         "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
         "(0: normal scheduling)");

@@ -20,10 +20,10 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "overwrite", po::bool_switch(&overwrite_recording),
       "replace the --record file if it exists (symbolic links are refused either way)")(
       "rt", po::bool_switch(&rt.enabled),
-      "SCHED_FIFO + mlockall (warns and goes on if not permitted)")(
+      "SCHED_FIFO for the loop thread + mlockall (warns and goes on if not permitted)")(
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
       "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
-                                       "pin to this CPU (-1: no pinning)")(
+                                       "pin the loop thread to this CPU (-1: no pinning)")(
       "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
       "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
       "(0: normal scheduling)");
