@@ -1,6 +1,6 @@
 #!/bin/sh
 # The repository explains itself: every document a source file, script or doc
-# cites (docs/NAME.md) exists, and nothing cites a document outside the
+# cites (a docs/ Markdown file) exists, and nothing cites a document outside the
 # repository (the project brief's files). Run from the repository root.
 set -u
 status=0

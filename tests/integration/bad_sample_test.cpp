@@ -16,11 +16,11 @@
 #include <map>
 #include <thread>
 
+#include "common/core/safety/sample_validator.hpp"
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/dds/participant.hpp"
 #include "common/edge/record/recording_reader.hpp"
 #include "common/edge/rt/realtime.hpp"
-#include "common/core/safety/sample_validator.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"

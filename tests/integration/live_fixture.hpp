@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "common/edge/record/recording_reader.hpp"
 #include "common/edge/config/scenario_io.hpp"
+#include "common/edge/record/recording_reader.hpp"
 #include "tests/support/stall_evidence.hpp"
 
 namespace ffteleop::testing {

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
 #include "common/edge/record/recording_writer.hpp"
-#include "common/edge/config/scenario_io.hpp"
 #include "lab/sweep/experiment.hpp"
 #include "netem/engine/schedule.hpp"
 #include "netem/engine/spec_error.hpp"

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <limits>
 
-#include "common/edge/rt/stream_id.hpp"
 #include "common/core/safety/safety_supervisor.hpp"
 #include "common/core/safety/sample_validator.hpp"
+#include "common/edge/rt/stream_id.hpp"
 
 namespace ffteleop {
 namespace {
