@@ -2,13 +2,17 @@
 # DDS Security material for ffteleop (Fast DDS builtin plugins PKI-DH,
 # Access-Permissions, AES-GCM-GMAC):
 #   DIR/ca.crt, ca.key              the identity and permissions CA
-#   DIR/<role>.crt, <role>.key      one identity per role: master, slave, netem
+#   DIR/<role>.crt, <role>.key      one identity per role: master, slave,
+#                                   device, netem
 #   DIR/governance.p7s              every domain: join access control, no
 #                                   unauthenticated participants, discovery,
 #                                   liveliness and payloads encrypted
 #   DIR/permissions-<role>.p7s      who may do what, where, signed by the CA:
 #       master  on the master-side domain only: publishes ffteleop/command,
-#               subscribes ffteleop/state
+#               subscribes ffteleop/state and ffteleop/operator_force
+#       device  on the master-side domain only: publishes
+#               ffteleop/operator_force (a haptic-device driver,
+#               docs/operator-sources.md), nothing else
 #       slave   on the slave-side domain only: publishes ffteleop/state,
 #               subscribes ffteleop/command
 #       netem   on the master-side domain: subscribes ffteleop/command,
@@ -21,8 +25,8 @@
 # Extra NAMEs get an identity from the same CA and permissions that let them
 # join both domains but use neither topic (tests: authenticated, not
 # authorised). A NAME is 1-64 characters from A-Z a-z 0-9 _ . - (not first:
-# _ . -) and not a role's or an output file's name (ca, master, slave, netem,
-# governance, permissions-*, in any case).
+# _ . -) and not a role's or an output file's name (ca, master, slave, device,
+# netem, governance, permissions-*, in any case).
 # The private keys are readable by their owner only. Give each host only its
 # role's key.
 #
@@ -56,7 +60,7 @@ extra_name() { # extra_name NAME: refuse what would be unsafe in a subject, XML 
   fi
   lower=$(printf '%s' "$1" | tr 'A-Z' 'a-z')
   case $lower in
-  ca | master | slave | netem | governance | permissions-*)
+  ca | master | slave | device | netem | governance | permissions-*)
     die "extra name '$1': reserved (a role or an output file of its own)" ;;
   esac
   for e in $EXTRAS; do
@@ -195,13 +199,16 @@ XML
 
 COMMAND=ffteleop/command
 STATE=ffteleop/state
+OPERATOR_FORCE=ffteleop/operator_force
 # A PKI made again in the same DIR must not keep an old netem identity.
 rm -f "$DIR/netem.crt" "$DIR/netem.key" "$DIR/permissions-netem.xml" "$DIR/permissions-netem.p7s"
 identity master
 identity slave
-permissions master "$(rule "$(domains "$MASTER_DOMAIN")" "$COMMAND" "$STATE")"
+identity device
+permissions master "$(rule "$(domains "$MASTER_DOMAIN")" "$COMMAND" "$STATE $OPERATOR_FORCE")"
 permissions slave "$(rule "$(domains "$SLAVE_DOMAIN")" "$STATE" "$COMMAND")"
-roles="master slave"
+permissions device "$(rule "$(domains "$MASTER_DOMAIN")" "$OPERATOR_FORCE" "")"
+roles="master slave device"
 if [ $NETEM -eq 1 ]; then
   identity netem
   # Each side's rights only: it reads what arrives on a side and writes what

@@ -248,9 +248,9 @@ int run_sweep_command(int argc, char** argv) {
       "restart", po::bool_switch(&restart), "discard the results already in OUT")(
       "list", po::bool_switch(&list), "print the points and exit")(
       "idealized", po::bool_switch(&offline_simulator_options.idealized),
-      "offline: bypass the safety path (validators, safe hold); use a separate OUT, the "
-      "resume check does not tell the two apart")("no-plot",
-                                                  "skip the figures (and the report's figures)");
+      "offline: bypass the safety path (validators, safe hold); such points have their "
+      "own digests, so OUT never mixes them with default ones")(
+      "no-plot", "skip the figures (and the report's figures)");
   po::options_description hidden;
   hidden.add_options()("experiment", po::value(&file));
   po::options_description all;
@@ -264,13 +264,17 @@ int run_sweep_command(int argc, char** argv) {
     return 0;
   }
   po::notify(vm);
+  if (live && offline_simulator_options.idealized) {
+    throw po::error("--idealized applies to offline sweeps only");
+  }
   if (file.empty()) throw po::error("no experiment file given (try 'ffteleop sweep --help')");
   if (jobs == 0 || jobs > 1024) throw po::error("--jobs must be in [1, 1024]");
   if (!live && (live_settings.rt || vm["domain"].as<int>() != 0)) {
     throw po::error("--rt and --domain apply to --live sweeps only");
   }
 
-  const Experiment experiment = load_experiment(file);
+  Experiment experiment = load_experiment(file);
+  if (offline_simulator_options.idealized) mark_idealized(experiment);
   const std::vector<SweepPoint>& points = experiment.points;
   if (list) {
     for (const SweepPoint& p : points) {

@@ -144,6 +144,15 @@ std::string strip_source(const std::string& message, const std::string& source) 
 
 }  // namespace
 
+void mark_idealized(Experiment& experiment) {
+  for (SweepPoint& p : experiment.points) {
+    const std::uint64_t hash = fnv1a(std::stoull(p.digest, nullptr, 16), "idealized");
+    char digest[17];
+    std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+    p.digest = digest;
+  }
+}
+
 std::string format_axis_value(double value) {
   char buf[400];
   const auto result = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed);

@@ -69,6 +69,11 @@ Experiment load_experiment(const std::string& path, std::size_t max_points = 1'0
 // field when a combination gives an invalid scenario or impairment spec.
 std::vector<SweepPoint> expand_points(const Experiment& experiment);
 
+// Marks every point as run by the idealized simulator (no safety path): its
+// digest changes, so a results store never mixes idealized rows with rows of
+// the default simulator, nor resumes one from the other.
+void mark_idealized(Experiment& experiment);
+
 // The shortest decimal that reads back as `value` ("0.2", "1000000", "-3.5").
 std::string format_axis_value(double value);
 

@@ -32,7 +32,7 @@ refused() { # refused ARGS...: exit 2, a message naming the problem, nothing wri
   "$PKI" "$@" >"$TMP/bad.out" 2>"$TMP/bad.err"
   [ $? -eq 2 ] && [ -s "$TMP/bad.err" ] && [ ! -e "$TMP/bad" ] || { cat "$TMP/bad.err"; return 1; }
 }
-for name in ca master Slave NETEM governance permissions-master 'a b' .hidden '_x' 'x<y>' \
+for name in ca master Slave Device NETEM governance permissions-master 'a b' .hidden '_x' 'x<y>' \
   'x&y' "x'y" 'x"y' 'x/y' ../x 'CN=x,O=y' "$(printf 'line\nbreak')" '' \
   "$(printf 'n%.0s' $(seq 65))"; do
   check "make-pki.sh refuses the extra name '$name'" refused "$TMP/bad" -- "$name"
@@ -64,17 +64,20 @@ for r in ET.fromstring(sys.stdin.read()).iter("allow_rule"):
 }
 check "make-pki.sh --no-netem: master and slave on the one domain" \
   [ "$(grants "$TMP/pki9" master)$(grants "$TMP/pki9" slave)" = \
-  "9:pub=ffteleop/command;sub=ffteleop/state 9:pub=ffteleop/state;sub=ffteleop/command " ]
+  "9:pub=ffteleop/command;sub=ffteleop/state,ffteleop/operator_force 9:pub=ffteleop/state;sub=ffteleop/command " ]
 
 D1=$((DOMAIN + 1))
 "$PKI" --master-domain "$DOMAIN" --slave-domain "$D1" "$TMP/pki" intruder >/dev/null \
   2>"$TMP/pki.err" || { cat "$TMP/pki.err"; exit 1; }
 C=ffteleop/command
 S=ffteleop/state
+F=ffteleop/operator_force
 check "netem: commands in and states out on the master side, the reverse on the slave side" \
   [ "$(grants "$TMP/pki" netem)" = "$DOMAIN:pub=$S;sub=$C $D1:pub=$C;sub=$S " ]
 check "master: its own topics on the master-side domain only" \
-  [ "$(grants "$TMP/pki" master)" = "$DOMAIN:pub=$C;sub=$S " ]
+  [ "$(grants "$TMP/pki" master)" = "$DOMAIN:pub=$C;sub=$S,$F " ]
+check "device: publishes the operator's force on the master-side domain, nothing else" \
+  [ "$(grants "$TMP/pki" device)" = "$DOMAIN:pub=$F;sub= " ]
 check "slave: its own topics on the slave-side domain only" \
   [ "$(grants "$TMP/pki" slave)" = "$D1:pub=$S;sub=$C " ]
 check "an extra name: both domains, neither topic" \

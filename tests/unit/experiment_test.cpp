@@ -97,6 +97,22 @@ TEST_F(ExperimentFile, DigestIsStableAndFollowsWhatTheRunDepends) {
   EXPECT_NE(a[0].digest, a[2].digest);
 }
 
+TEST_F(ExperimentFile, IdealizedPointsHaveTheirOwnDigests) {
+  const Experiment plain = load_experiment(write(kDelaySweep));
+  Experiment idealized = load_experiment(write(kDelaySweep));
+  mark_idealized(idealized);
+  Experiment again = load_experiment(write(kDelaySweep));
+  mark_idealized(again);
+  ASSERT_EQ(plain.points.size(), idealized.points.size());
+  for (std::size_t i = 0; i < plain.points.size(); ++i) {
+    EXPECT_NE(plain.points[i].digest, idealized.points[i].digest)
+        << "a store must not resume idealized rows as default ones";
+    EXPECT_EQ(idealized.points[i].digest, again.points[i].digest);
+    EXPECT_EQ(idealized.points[i].digest.size(), 16U);
+    EXPECT_EQ(plain.points[i].key, idealized.points[i].key);
+  }
+}
+
 TEST_F(ExperimentFile, PlaceholdersTakeTheAxisValuesIntoTheSpecs) {
   const Experiment e = load_experiment(write(R"(
 controllers: "tuning"
