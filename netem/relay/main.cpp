@@ -234,9 +234,9 @@ struct NetemOptions {
         "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
         "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
                                          "pin the forwarding thread to this CPU (-1: no pinning)")(
-        "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
+        "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority, "auto"),
         "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
-        "(0: normal scheduling)");
+        "(auto: --rt-priority - 10; 0: normal scheduling)");
     network_cli.add_to(options, "netem");
     po::variables_map vm;
     if (!parse_command_line(argc, argv, options, "ffteleop-netem", vm)) return false;
@@ -248,10 +248,7 @@ struct NetemOptions {
     if (stats_interval_s < 0) throw po::error("--stats-interval-s must be >= 0");
     if (duration_s < 0) throw po::error("--duration must be >= 0");
     if (wait_for_slave_ms < 0) throw po::error("--wait-for-slave-ms must be >= 0");
-    if (rt.dds_priority < 0 || (rt.dds_priority > 0 && rt.dds_priority >= rt.priority)) {
-      throw po::error("--rt-dds-priority must be 0 or below --rt-priority (" +
-                      std::to_string(rt.priority) + ")");
-    }
+    if (const std::string e = rt.dds_priority_error(); !e.empty()) throw po::error(e);
     if (!config_path.empty()) impairments = load_config(config_path);
     if (vm.count("forward")) impairments.forward = parse_direction(forward_text, "--forward");
     if (vm.count("backward")) impairments.backward = parse_direction(backward_text, "--backward");

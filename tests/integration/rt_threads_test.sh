@@ -1,16 +1,17 @@
 #!/bin/sh
-# Real-time settings reach the loop thread only (docs/realtime.md): the real
-# ffteleop-slave, ffteleop-netem and ffteleop-master, each started with
-# --rt --cpu 0, are inspected while they run through /proc/PID/task/TID:
-#   * exactly one thread of each process is SCHED_FIFO (stat field 41 = 1),
-#     at the --rt-priority asked for (field 40), and it is the main thread
-#     (the loop; the relay's forwarding thread);
+# Real-time settings (docs/realtime.md): the real ffteleop-slave,
+# ffteleop-netem and ffteleop-master, each started with --rt --cpu 0, are
+# inspected while they run through /proc/PID/task/TID:
+#   * exactly one thread of each process is at the --rt-priority asked for
+#     (stat field 40, policy SCHED_FIFO = field 41 = 1), and it is the main
+#     thread (the loop; the relay's forwarding thread);
 #   * that thread alone is pinned: Cpus_allowed_list is "0";
-#   * every other thread (Fast DDS's, ffteleop-rec, ffteleop-notice, ...) is
-#     SCHED_OTHER with the CPUs the test itself has.
-# Then a slave with --rt-dds-priority: Fast DDS's threads SCHED_FIFO at that
-# priority on every CPU, the loop alone at --rt-priority and pinned, the
-# recorder and the notice thread still SCHED_OTHER.
+#   * Fast DDS's threads are SCHED_FIFO at --rt-priority - 10 (the default
+#     --rt-dds-priority) on every CPU: below the loop, above normal load;
+#   * the program's own helper threads (ffteleop-rec, ffteleop-notice, ...)
+#     are SCHED_OTHER with the CPUs the test itself has.
+# Then a slave with --rt-dds-priority 0: the loop is its one SCHED_FIFO
+# thread, every other thread SCHED_OTHER on all CPUs.
 # Needs SCHED_FIFO (root or CAP_SYS_NICE) and two CPUs, else exit 77 (skip).
 # Usage: rt_threads_test.sh BIN_DIR DOMAIN   (uses DOMAIN .. DOMAIN + 2)
 set -u
@@ -75,29 +76,33 @@ threads() {
   done
 }
 
-inspect() { # NAME PID
+DDS_PRIO=$((PRIO - 10))
+inspect() { # NAME PID COMM: the default --rt: loop at PRIO pinned, DDS at PRIO - 10
   name=$1
   pid=$2
+  comm=$3
   threads "$pid" >"$TMP/$name.threads"
   echo "$name (pid $pid): tid policy rt_priority cpus name"
   sed 's/^/  /' "$TMP/$name.threads"
   count=$(wc -l <"$TMP/$name.threads")
-  fifo=$(awk '$2 == 1' "$TMP/$name.threads" | wc -l)
+  at_loop=$(awk -v prio="$PRIO" '$2 == 1 && $3 == prio' "$TMP/$name.threads" | wc -l)
   check "$name: several threads ($count)" [ "$count" -ge 3 ]
-  check "$name: exactly one SCHED_FIFO thread ($fifo)" [ "$fifo" -eq 1 ]
-  check "$name: the SCHED_FIFO thread is the loop (main) thread, priority $PRIO" \
-    awk -v pid="$pid" -v prio="$PRIO" '$2 == 1 && !($1 == pid && $3 == prio) { bad = 1 }
+  check "$name: exactly one thread at the loop's priority $PRIO ($at_loop)" [ "$at_loop" -eq 1 ]
+  check "$name: that thread is the loop (main) thread" \
+    awk -v pid="$pid" -v prio="$PRIO" '$1 == pid && !($2 == 1 && $3 == prio) { bad = 1 }
       END { exit bad }' "$TMP/$name.threads"
   check "$name: the loop thread alone is pinned to CPU 0" \
-    awk -v pid="$pid" '$1 == pid && $4 != "0" { bad = 1 } END { exit bad }' "$TMP/$name.threads"
-  check "$name: every other thread is SCHED_OTHER on all CPUs ($ALL_CPUS)" \
-    awk -v pid="$pid" -v all="$ALL_CPUS" '$1 != pid && ($2 != 0 || $4 != all) { bad = 1 }
-      END { exit bad }' "$TMP/$name.threads"
+    awk -v pid="$pid" -v all="$ALL_CPUS" '($1 == pid) != ($4 == "0") { bad = 1 }
+      $1 != pid && $4 != all { bad = 1 } END { exit bad }' "$TMP/$name.threads"
+  check "$name: Fast DDS's threads are SCHED_FIFO $DDS_PRIO, every other SCHED_OTHER" \
+    awk -v pid="$pid" -v prio="$DDS_PRIO" -v comm="$comm" '$1 != pid {
+        if ($5 == comm) { n++; if ($2 != 1 || $3 != prio) bad = 1 }
+        else if ($2 != 0) bad = 1 } END { exit bad || n < 2 }' "$TMP/$name.threads"
 }
 
-inspect slave "$slave"
-inspect netem "$netem"
-inspect master "$master"
+inspect slave "$slave" ffteleop-slave
+inspect netem "$netem" ffteleop-netem
+inspect master "$master" ffteleop-master
 check "slave: its recorder thread (ffteleop-rec) is among the others" \
   grep -q ' ffteleop-rec$' "$TMP/slave.threads"
 check "master: its notice thread (ffteleop-notic) is among the others" \
@@ -107,9 +112,8 @@ for name in slave netem master; do
     sh -c "! grep -q 'warning' '$TMP/$name.log'" || cat "$TMP/$name.log"
 done
 
-# ------------------------------------------------------------ --rt-dds-priority
-DDS_PRIO=41
-"$BIN/ffteleop-slave" $RT --rt-dds-priority $DDS_PRIO --duration 30 --domain $((DOMAIN + 2)) \
+# ---------------------------------------------------- --rt-dds-priority 0
+"$BIN/ffteleop-slave" $RT --rt-dds-priority 0 --duration 30 --domain $((DOMAIN + 2)) \
   --record "$TMP/slave2.rec" >"$TMP/slave2.log" 2>&1 &
 slave2=$!
 PIDS="$PIDS $slave2"
@@ -121,20 +125,18 @@ while [ $i -lt 100 ]; do
   i=$((i + 1))
 done
 threads "$slave2" >"$TMP/slave2.threads"
-echo "slave --rt-dds-priority $DDS_PRIO (pid $slave2): tid policy rt_priority cpus name"
+echo "slave --rt-dds-priority 0 (pid $slave2): tid policy rt_priority cpus name"
 sed 's/^/  /' "$TMP/slave2.threads"
-check "dds priority: several threads ($(wc -l <"$TMP/slave2.threads"))" \
+check "dds priority 0: several threads ($(wc -l <"$TMP/slave2.threads"))" \
   [ "$(wc -l <"$TMP/slave2.threads")" -ge 3 ] || cat "$TMP/slave2.log"
-check "dds priority: the loop thread alone is at $PRIO and pinned to CPU 0" \
+check "dds priority 0: the loop thread alone is SCHED_FIFO $PRIO and pinned to CPU 0" \
   awk -v pid="$slave2" -v prio="$PRIO" '($1 == pid) != ($2 == 1 && $3 == prio && $4 == "0") { bad = 1 }
     END { exit bad }' "$TMP/slave2.threads"
-check "dds priority: Fast DDS's threads are SCHED_FIFO $DDS_PRIO on all CPUs" \
-  awk -v pid="$slave2" -v prio="$DDS_PRIO" -v all="$ALL_CPUS" '$1 != pid && $5 == "ffteleop-slave" {
-      n++; if ($2 != 1 || $3 != prio || $4 != all) bad = 1 } END { exit bad || n < 2 }' \
-  "$TMP/slave2.threads"
-check "dds priority: the recorder and the notice thread stay SCHED_OTHER on all CPUs" \
-  awk -v all="$ALL_CPUS" '$5 ~ /^ffteleop-(rec|notic)/ { n++; if ($2 != 0 || $4 != all) bad = 1 }
-    END { exit bad || n != 2 }' "$TMP/slave2.threads"
+check "dds priority 0: every other thread is SCHED_OTHER on all CPUs ($ALL_CPUS)" \
+  awk -v pid="$slave2" -v all="$ALL_CPUS" '$1 != pid && ($2 != 0 || $4 != all) { bad = 1 }
+    END { exit bad }' "$TMP/slave2.threads"
+check "dds priority 0: the recorder and the notice thread are among them" \
+  awk '$5 ~ /^ffteleop-(rec|notic)/ { n++ } END { exit n != 2 }' "$TMP/slave2.threads"
 "$BIN/ffteleop-slave" --rt --rt-priority 50 --rt-dds-priority 50 --duration 1 \
   --record "$TMP/slave3.rec" >"$TMP/slave3.log" 2>&1
 rc=$?

@@ -24,9 +24,9 @@ void LiveOptions::add_to(po::options_description& options, const std::string& de
       "rt-priority", po::value(&rt.priority)->default_value(rt.priority),
       "SCHED_FIFO priority with --rt")("cpu", po::value(&rt.cpu)->default_value(rt.cpu),
                                        "pin the loop thread to this CPU (-1: no pinning)")(
-      "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority),
+      "rt-dds-priority", po::value(&rt.dds_priority)->default_value(rt.dds_priority, "auto"),
       "with --rt: SCHED_FIFO priority of the DDS threads, on every CPU, below --rt-priority "
-      "(0: normal scheduling)");
+      "(auto: --rt-priority - 10; 0: normal scheduling)");
   network_cli_.add_to(options, role);
 }
 
@@ -35,10 +35,7 @@ void LiveOptions::validate() {
   if (record_path.empty()) {
     throw po::error("--record: expected a file name (the recording is how a run is checked)");
   }
-  if (rt.dds_priority < 0 || (rt.dds_priority > 0 && rt.dds_priority >= rt.priority)) {
-    throw po::error("--rt-dds-priority must be 0 or below --rt-priority (" +
-                    std::to_string(rt.priority) + ")");
-  }
+  if (const std::string e = rt.dds_priority_error(); !e.empty()) throw po::error(e);
 }
 
 bool parse_command_line(int argc, char** argv, const po::options_description& options,

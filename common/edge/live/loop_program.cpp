@@ -26,10 +26,10 @@ int program_main(const char* program, int argc, char** argv, int (*run)(int, cha
 LoopProgram::LoopProgram(std::string program, const rt::RtOptions& rt)
     : name_(std::move(program)), rt_(rt), notices_(name_) {
   rt::install_stop_signals();
-  if (rt_.enabled && rt_.dds_priority > 0) {
+  if (rt_.effective_dds_priority() > 0) {
     rt::RtOptions dds;
     dds.enabled = true;
-    dds.priority = rt_.dds_priority;
+    dds.priority = rt_.effective_dds_priority();
     dds.cpu = -1;
     for (const std::string& warning : rt::apply_rt_options(dds)) {
       std::cerr << name_ << ": warning: --rt-dds-priority: " << warning << "\n";

@@ -19,10 +19,31 @@ struct RtOptions {
   int cpu = -1;          // pin to this CPU (with or without --rt); -1: no pinning
   // With --rt: SCHED_FIFO priority, on every CPU, for the threads made before
   // the loop turns real-time (Fast DDS's receive and event threads); 0: they
-  // keep normal scheduling. Below `priority`, so they never delay the loop,
-  // and above every SCHED_OTHER thread, so a loaded machine does not delay
-  // them (docs/realtime.md, "Transport").
-  int dds_priority = 0;
+  // keep normal scheduling; kAutoDdsPriority: `priority` - 10. Below
+  // `priority`, so they never delay the loop, and above every SCHED_OTHER
+  // thread: the loop takes samples under the reader's lock, so a DDS thread
+  // starved by normal load would stall the loop behind it (priority
+  // inversion, measured in docs/realtime.md, "Transport").
+  static constexpr int kAutoDdsPriority = -1;
+  int dds_priority = kAutoDdsPriority;
+
+  // The DDS threads' SCHED_FIFO priority these options give (0: normal).
+  int effective_dds_priority() const {
+    if (!enabled) return 0;
+    if (dds_priority == kAutoDdsPriority)
+      return priority > 11 ? priority - 10 : (priority > 1 ? 1 : 0);
+    return dds_priority;
+  }
+  // Empty, or why `dds_priority` cannot be used with `priority`.
+  std::string dds_priority_error() const {
+    if (dds_priority == kAutoDdsPriority || dds_priority == 0) return {};
+    if (dds_priority < 0 || dds_priority >= priority) {
+      return "--rt-dds-priority must be 0 (normal scheduling), or 1 to " +
+             std::to_string(priority - 1) + " (below --rt-priority " + std::to_string(priority) +
+             "); default --rt-priority - 10";
+    }
+    return {};
+  }
 };
 
 // Applies what it can; returns one warning per thing not permitted (never throws).
