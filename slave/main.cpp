@@ -65,8 +65,9 @@ int run(int argc, char** argv) {
   if (!options.parse(argc, argv)) return 0;
   const Scenario& scenario = options.scenario;
 
-  // Stop signals and the notice thread now; real time only for the loop
-  // thread, once the DDS and recorder threads exist (docs/realtime.md).
+  // Stop signals, the notice thread, and (with --rt) the DDS threads' lower
+  // SCHED_FIFO priority now; the loop's priority and pin only once the DDS
+  // and recorder threads exist (docs/realtime.md, "Which thread gets what").
   live::LoopProgram program("ffteleop-slave", options.live.rt);
   dds::Participant participant = program.participant(options.live);
   dds::CommandReader commands(participant);

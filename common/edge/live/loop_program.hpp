@@ -57,10 +57,11 @@ struct LoopStats {
 class LoopProgram {
  public:
   // Installs the SIGINT/SIGTERM stop flag and starts the notice queue's
-  // thread (so before anything is real-time). With --rt and a
-  // --rt-dds-priority, the calling thread then takes that SCHED_FIFO priority
-  // (no pin), so that the DDS threads made next inherit it; the recorder and
-  // the notice thread reset themselves to normal scheduling.
+  // thread (so before anything is real-time). With --rt (and a
+  // --rt-dds-priority other than 0), the calling thread then takes the DDS
+  // threads' SCHED_FIFO priority (no pin), so that the DDS threads made next
+  // inherit it; the recorder and the notice thread reset themselves to
+  // normal scheduling.
   LoopProgram(std::string program, const rt::RtOptions& rt);
   ~LoopProgram();
   LoopProgram(const LoopProgram&) = delete;
