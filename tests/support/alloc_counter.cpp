@@ -21,7 +21,8 @@ namespace {
 // Plain thread_locals of the executable: static TLS, no allocation to reach them.
 thread_local bool t_counting = false;
 thread_local std::int64_t t_count = 0;
-inline void note() {
+// Unused where the sanitizers own malloc (no hooks).
+[[maybe_unused]] inline void note() {
   if (t_counting) ++t_count;
 }
 }  // namespace

@@ -128,7 +128,17 @@ std::string claim_roles_text() {
   for (const char* role : {"A", "B", "C"}) {
     const ControllerEntry* e = controller_for_role(role);
     if (!out.empty()) out += ", ";
-    out += std::string(role) + " " + (e ? "`" + std::string(e->name) + "`" : "(none registered)");
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, bug 105651) on
+    // "literal" + std::string here.
+    out += role;
+    out += ' ';
+    if (e != nullptr) {
+      out += '`';
+      out += e->name;
+      out += '`';
+    } else {
+      out += "(none registered)";
+    }
   }
   return out;
 }
