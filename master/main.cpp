@@ -62,6 +62,14 @@ int run(int argc, char** argv) {
   if (!options.parse(argc, argv)) return 0;
   const Scenario& scenario = options.scenario;
 
+  // The operator source (--operator, docs/operator-sources.md), checked before
+  // anything joins DDS: a bad profile is refused without touching the
+  // network. With a device, its samples come from ffteleop/operator_force.
+  OperatorSourceSet operator_source = make_operator_source(options);
+  if (!operator_source.warning.empty()) {
+    std::cerr << "ffteleop-master: warning: " << operator_source.warning << "\n";
+  }
+
   // Stop signals, the notice thread, and (with --rt) the DDS threads' lower
   // SCHED_FIFO priority now; the loop's priority and pin only once the DDS
   // and recorder threads exist (docs/realtime.md, "Which thread gets what").
@@ -69,12 +77,6 @@ int run(int argc, char** argv) {
   dds::Participant participant = program.participant(options.live);
   dds::CommandWriter commands(participant);
   dds::StateReader states(participant);
-  // The operator source (--operator, docs/operator-sources.md); with a device,
-  // its samples come from ffteleop/operator_force.
-  OperatorSourceSet operator_source = make_operator_source(options);
-  if (!operator_source.warning.empty()) {
-    std::cerr << "ffteleop-master: warning: " << operator_source.warning << "\n";
-  }
   std::optional<dds::OperatorForceReader> device_reader;
   if (operator_source.device != nullptr) device_reader.emplace(participant);
   RecordingWriter recording = program.recording(options.live, options.header(argc, argv));
