@@ -21,6 +21,8 @@ add_library(ffteleop_core
   core/site/slave_site.cpp
   core/site/master_site.cpp
   core/link/link_layers.cpp
+  core/link/tdpa.cpp
+  core/link/wave.cpp
   core/master/master_controller.cpp
 )
 target_include_directories(ffteleop_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

@@ -188,6 +188,8 @@ std::vector<SweepTable::Cell> SweepTable::cells(const SweepPoint& p, const Sweep
             c.push_back({f.path, static_cast<double>(*target)});
           } else if constexpr (std::is_same_v<T, std::string>) {
             c.push_back({f.path, *target});
+          } else if constexpr (std::is_same_v<T, WaveGuard>) {
+            c.push_back({f.path, config::Wave::Guard_Name(static_cast<int>(*target))});
           } else {
             c.push_back({f.path, config::CommandFilter::Mode_Name(static_cast<int>(*target))});
           }

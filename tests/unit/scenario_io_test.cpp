@@ -85,6 +85,7 @@ Scenario distinct_scenario() {
     if (auto* d = std::get_if<double*>(&f.target)) **d = next;
     if (auto* i = std::get_if<int*>(&f.target)) **i = static_cast<int>(next * 100);
     if (auto* m = std::get_if<CommandFilterMode*>(&f.target)) **m = CommandFilterMode::kExact;
+    if (auto* g = std::get_if<WaveGuard*>(&f.target)) **g = WaveGuard::kNone;
     if (auto* t = std::get_if<std::string*>(&f.target)) **t = "distinct \"quoted\" \\ name";
   }
   return s;

@@ -43,6 +43,7 @@ class TestMasterPort final : public MasterPort {
   void after_receive(SlaveState& s, const PortTime& t) override {
     log_.push_back({Where::kMasterReceive, t.t_s, s.seq, s.position_m});
   }
+  void display(OperatorPerception&, double, const PortTime&) override {}
 
  private:
   Log& log_;
@@ -54,6 +55,8 @@ class TestSlavePort final : public SlavePort {
   void after_receive(ForceCommand& c, const PortTime& t) override {
     log_.push_back({Where::kSlaveReceive, t.t_s, c.seq, c.force_n});
   }
+  void channel_output(ForceCommand&, const SlaveFlow&, const PortTime&) override {}
+  void deliver(ForceCommand&, const SlaveFlow&, const PortTime&) override {}
   void before_send(SlaveState& s, const PortTime& t) override {
     s.position_m += kStateOffsetM;
     log_.push_back({Where::kSlaveSend, t.t_s, s.seq, s.position_m});
@@ -279,19 +282,21 @@ TEST(SiteTest, NonFiniteOutputFaultsWithTheLastFiniteStateAndZeroCommand) {
 
 TEST(SiteTest, ScenarioNamesRegisteredLinkLayersAndMasterControllers) {
   Scenario s;
-  EXPECT_EQ(s.link.layer, "none");
+  EXPECT_EQ(s.passivity.method, "none");
   EXPECT_EQ(s.master.controller, "none");
   EXPECT_NO_THROW(validate(s, "test"));
-  s.link.layer = "tdpa";
+  s.passivity.method = "smith";
   try {
     validate(s, "test");
-    FAIL() << "unregistered link layer accepted";
+    FAIL() << "unregistered passivity method accepted";
   } catch (const ConfigError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("link.layer"), std::string::npos) << what;
-    EXPECT_NE(what.find("registered: none"), std::string::npos) << what;
+    EXPECT_NE(what.find("passivity.method"), std::string::npos) << what;
+    EXPECT_NE(what.find("registered: none, tdpa, wave"), std::string::npos) << what;
   }
-  s.link.layer = "none";
+  EXPECT_THROW(make_master_port(s), std::invalid_argument);
+  EXPECT_THROW(make_slave_port(s), std::invalid_argument);
+  s.passivity.method = "none";
   s.master.controller = "wave";
   try {
     validate(s, "test");
@@ -302,9 +307,6 @@ TEST(SiteTest, ScenarioNamesRegisteredLinkLayersAndMasterControllers) {
     EXPECT_NE(what.find("registered: none"), std::string::npos) << what;
   }
   EXPECT_THROW(make_master_controller(s), std::invalid_argument);
-  s.link.layer = "tdpa";
-  EXPECT_THROW(make_master_port(s), std::invalid_argument);
-  EXPECT_THROW(make_slave_port(s), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // The registry of link layers (common/core/registry.hpp): each entry makes the
 // master's and the slave's port of one layer (link_port.hpp). The scenario
-// selects one by name (`link.layer`, default "none"). New layers (TDPA, wave
-// variables) are added to the table in link_layers.cpp.
+// selects one by name (`passivity.method`, default "none"; docs/passivity.md).
+// A new layer is its own files plus one row of the table in link_layers.cpp.
 #pragma once
 
 #include <memory>
@@ -22,7 +22,7 @@ struct LinkLayerEntry {
 
 const Registry<LinkLayerEntry>& link_layers();
 
-// The ports of scenario.link.layer; std::invalid_argument naming the
+// The ports of scenario.passivity.method; std::invalid_argument naming the
 // registered ones if it is not registered.
 std::unique_ptr<MasterPort> make_master_port(const Scenario& scenario);
 std::unique_ptr<SlavePort> make_slave_port(const Scenario& scenario);

@@ -71,6 +71,20 @@ void MetricsAccumulator::add(const MetricsSample& x) {
   m_.max_abs_fc_n = std::max(m_.max_abs_fc_n, std::abs(x.control_force_n));
   m_.max_abs_velocity_mps = std::max(m_.max_abs_velocity_mps, std::abs(x.velocity_mps));
   m_.final_measured_force_n = x.measured_force_n;
+
+  const double force_error = x.measured_force_n - x.desired_force_n;
+  if (std::isfinite(force_error)) {
+    force_error_sq_sum_ += force_error * force_error;
+    ++force_error_count_;
+    if (m_.contact_time_s) {
+      contact_error_sq_sum_ += force_error * force_error;
+      ++contact_error_count_;
+    }
+  }
+  if (std::isfinite(x.position_drift_m)) {
+    raise_max(m_.max_abs_position_drift_m, std::abs(x.position_drift_m));
+  }
+  if (std::isfinite(x.dissipated_energy_j)) m_.dissipated_energy_j = x.dissipated_energy_j;
 }
 
 Metrics MetricsAccumulator::result() const {
@@ -83,6 +97,13 @@ Metrics MetricsAccumulator::result() const {
     if (settled_since_s_) m.collision_settling_s = *settled_since_s_ - *m.contact_time_s;
     if (settled_wide_since_s_)
       m.collision_settling_20_s = *settled_wide_since_s_ - *m.contact_time_s;
+  }
+  if (force_error_count_ > 0) {
+    m.force_error_rms_n = std::sqrt(force_error_sq_sum_ / static_cast<double>(force_error_count_));
+  }
+  if (contact_error_count_ > 0) {
+    m.contact_force_error_rms_n =
+        std::sqrt(contact_error_sq_sum_ / static_cast<double>(contact_error_count_));
   }
   if (!m.finite) {
     m.rise_time_s.reset();

@@ -3,6 +3,8 @@
 // each control step once and stores nothing per step.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -17,6 +19,13 @@ struct MetricsSample {
   double measured_force_n = 0.0;
   double control_force_n = 0.0;
   double control_force_dot_nps = 0.0;
+  // Transparency (docs/passivity.md, "Transparency"). NaN: not known here
+  // (a live slave's recording has no master position); the metric is then absent.
+  double desired_force_n = 0.0;  // Fd, what the inner loop tracks
+  double position_drift_m = std::numeric_limits<double>::quiet_NaN();  // hand − received x
+  // Energy the passivity controllers have burnt so far (cumulative, both
+  // ports as far as known).
+  double dissipated_energy_j = 0.0;
 };
 
 struct Metrics {
@@ -36,6 +45,11 @@ struct Metrics {
   double max_abs_velocity_mps = 0.0;  // over the whole run (divergence)
   double duration_s = 0.0;
   bool finite = true;  // false if the run produced a non-finite value
+  // Transparency (docs/passivity.md, "Transparency").
+  double force_error_rms_n = 0.0;                   // RMS of Fm − Fd over the run
+  std::optional<double> contact_force_error_rms_n;  // ... from first contact with the wall
+  std::optional<double> max_abs_position_drift_m;   // |hand − received x|, where known
+  double dissipated_energy_j = 0.0;                 // by the passivity controllers
 };
 
 struct MetricsConfig {
@@ -64,6 +78,10 @@ class MetricsAccumulator {
   bool have_previous_ = false;
   double previous_fc_n_ = 0.0;
   double last_t_s_ = 0.0;
+  double force_error_sq_sum_ = 0.0;
+  std::int64_t force_error_count_ = 0;
+  double contact_error_sq_sum_ = 0.0;
+  std::int64_t contact_error_count_ = 0;
   std::optional<double> in_rise_band_since_s_;
   // Start of the current run of samples inside each settling band (after contact).
   std::optional<double> settled_since_s_;

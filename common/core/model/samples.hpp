@@ -20,6 +20,12 @@ struct ForceCommand {
   // is monotonic per stream, and a restarted master is a new stream
   // (docs/reliability.md, "Command streams").
   std::uint64_t stream_id = 0;
+  // The passivity layer's fields (docs/passivity.md, "On the wire"); 0 with none.
+  // TDPA: the energy the master's port has put into the channel since it started
+  // (cumulative, never decreasing). Wave variables: the energy of the waves
+  // it has sent, ½∫u² dt.
+  double energy_in_j = 0.0;
+  double wave_sqrt_w = 0.0;  // wave variables: the forward wave u [√W]
 };
 
 struct SlaveState {
@@ -35,6 +41,9 @@ struct SlaveState {
   double desired_force_n = 0.0;
   SlaveStatus status = SlaveStatus::kActive;
   std::uint64_t stream_id = 0;  // incarnation of the writing slave, as ForceCommand's
+  // As ForceCommand's, for the slave's port (wave variables: the returning wave v).
+  double energy_in_j = 0.0;
+  double wave_sqrt_w = 0.0;
 };
 
 }  // namespace ffteleop

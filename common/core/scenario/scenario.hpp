@@ -42,9 +42,41 @@ struct OperatorParams {
 struct LinkParams {
   double forward_delay_s = 0.1;   // master → slave (command)
   double backward_delay_s = 0.1;  // slave → master (state)
-  // The link layer between each end and its channel (common/core/link/
-  // link_layers.hpp): "none", or a registered passivity layer.
-  std::string layer = "none";
+};
+
+// Time-domain passivity (docs/passivity.md, "TDPA"): a passivity observer and
+// controller at each port of the channel.
+struct TdpaParams {
+  // The controllers act only above these flows and efforts (a floor that
+  // weakens the guarantee: docs/passivity.md, "Where the guarantee is weakened").
+  double min_flow_mps = 0.0;
+  double min_effort_n = 0.0;
+  // Caps on one step's correction: the slave's effort change |α·ẋ| (an
+  // actuator's share) and the master's displayed-flow change |β·Fh|.
+  double max_effort_correction_n = 1.0;
+  double max_flow_correction_mps = 0.01;
+};
+
+enum class WaveGuard { kEnergy, kNone };
+
+// Wave variables (docs/passivity.md, "Wave variables"): u = (F + b·ẋ)/√(2b).
+struct WaveParams {
+  double impedance_n_s_per_m = 0.3;  // b
+  // First-order low-pass of the received wave; 0: none. Without one, reflections
+  // between the terminations (docs/passivity.md, "Wave variables") ring at the
+  // sample rate.
+  double filter_cutoff_hz = 2.0;
+  // kEnergy: a receiver never puts out more wave energy than the sender put
+  // in (holding a wave over loss or jitter would); kNone: the plain transform.
+  WaveGuard guard = WaveGuard::kEnergy;
+};
+
+struct PassivityParams {
+  // The link layer between each end and its channel, from the registry in
+  // common/core/link/link_layers.hpp: "none" (the paper), "tdpa", "wave".
+  std::string method = "none";
+  TdpaParams tdpa;
+  WaveParams wave;
 };
 
 // The master end's extensions (common/core/master/master_controller.hpp).
@@ -145,6 +177,7 @@ struct Scenario {
   EnvironmentParams environment;
   OperatorParams operator_model;
   LinkParams link;
+  PassivityParams passivity;
   MasterParams master;
   CommandFilterParams command_filter;
   DirectForceParams direct;

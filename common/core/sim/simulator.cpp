@@ -62,6 +62,10 @@ class BorrowedMasterPort final : public MasterPort {
   explicit BorrowedMasterPort(MasterPort& p) : p_(p) {}
   void before_send(ForceCommand& c, const PortTime& t) override { p_.before_send(c, t); }
   void after_receive(SlaveState& s, const PortTime& t) override { p_.after_receive(s, t); }
+  void display(OperatorPerception& seen, double effort_n, const PortTime& t) override {
+    p_.display(seen, effort_n, t);
+  }
+  PortEnergy energy() const override { return p_.energy(); }
 
  private:
   MasterPort& p_;
@@ -71,7 +75,14 @@ class BorrowedSlavePort final : public SlavePort {
  public:
   explicit BorrowedSlavePort(SlavePort& p) : p_(p) {}
   void after_receive(ForceCommand& c, const PortTime& t) override { p_.after_receive(c, t); }
+  void channel_output(ForceCommand& c, const SlaveFlow& f, const PortTime& t) override {
+    p_.channel_output(c, f, t);
+  }
+  void deliver(ForceCommand& c, const SlaveFlow& f, const PortTime& t) override {
+    p_.deliver(c, f, t);
+  }
   void before_send(SlaveState& s, const PortTime& t) override { p_.before_send(s, t); }
+  PortEnergy energy() const override { return p_.energy(); }
 
  private:
   SlavePort& p_;
@@ -110,7 +121,7 @@ Simulator::Simulator(const Scenario& scenario, std::string controller, Simulatio
       links_(std::move(links)),
       options_(options) {
   controller_registry().at(controller_);  // an unknown name fails here, not in run()
-  link_layers().at(scenario_.link.layer);
+  link_layers().at(scenario_.passivity.method);
   master_controllers().at(scenario_.master.controller);
 }
 
@@ -193,8 +204,11 @@ SimulationResult Simulator::run(TraceObserver* observer) {
     // output the site no longer reports, so the run is marked diverged.
     const SlaveOutput& out = s.fault ? s.raw_output : s.output;
     const double t_s = static_cast<double>(now_ns) * 1e-9;
+    const double dissipated_j =
+        master.port().energy().dissipated_j + slave.port().energy().dissipated_j;
     metrics.add({t_s, out.position_m, out.velocity_mps, out.measured_force_n, out.control_force_n,
-                 out.control_force_dot_nps});
+                 out.control_force_dot_nps, out.desired.force_n,
+                 m.displayed_position_m - m.seen.position_m, dissipated_j});
     if (observer != nullptr) {
       observer->on_row({t_s, out, s.applied, m.op, s.diagnostics});
     }

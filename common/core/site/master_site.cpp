@@ -17,6 +17,8 @@ MasterSite::MasterSite(const Scenario& scenario, OperatorSource& source,
       dt_s_(static_cast<double>(step_ns(scenario)) * 1e-9) {
   time_.dt_s = dt_s_;
   tick_.seen = {scenario.plant.initial_position_m, scenario.plant.initial_velocity_mps, 0.0};
+  tick_.displayed = tick_.seen;
+  tick_.displayed_position_m = scenario.plant.initial_position_m;
 }
 
 const MasterTick& MasterSite::tick(const MasterSiteInput& in, MasterSiteEvents& events) {
@@ -60,6 +62,10 @@ const MasterTick& MasterSite::tick(const MasterSiteInput& in, MasterSiteEvents& 
   }
 
   t.op = source_.output(time_.t_s, t.seen);
+  // The flow the channel shows the operator this tick (docs/passivity.md):
+  // the held state, or what the port makes of it given the operator's effort.
+  t.displayed = t.seen;
+  port_->display(t.displayed, t.op.force_n, time_);
   ForceCommand& command = t.command;
   command.seq = ++command_seq_;
   command.stamp_ns = in.wall_ns;
@@ -75,7 +81,8 @@ const MasterTick& MasterSite::tick(const MasterSiteInput& in, MasterSiteEvents& 
 
 void MasterSite::advance(int missed) {
   for (int step = 0; step <= std::min(missed, 100); ++step) {
-    source_.step(time_.t_s + step * dt_s_, tick_.seen, dt_s_);
+    source_.step(time_.t_s + step * dt_s_, tick_.displayed, dt_s_);
+    tick_.displayed_position_m += tick_.displayed.velocity_mps * dt_s_;
   }
 }
 

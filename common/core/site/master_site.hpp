@@ -38,9 +38,16 @@ struct MasterSiteInput {
 
 struct MasterTick {
   bool fresh = false;       // at least one state accepted this tick
-  OperatorPerception seen;  // what the operator perceives (held between states)
-  OperatorOutput op;        // the operator source's output
-  ForceCommand command;     // to send (after the master controller and the link port)
+  OperatorPerception seen;  // the newest accepted state (held between states)
+  OperatorOutput op;        // the operator source's output on `seen`
+  // What the channel shows the operator (the port's display(); `seen`
+  // without a passivity layer): the operator source is stepped on it.
+  OperatorPerception displayed;
+  // The operator's hand: the displayed flow integrated by advance() from the
+  // start (docs/passivity.md, "Transparency": position drift is this minus
+  // the received position).
+  double displayed_position_m = 0.0;
+  ForceCommand command;  // to send (after the master controller and the link port)
 };
 
 class MasterSite {

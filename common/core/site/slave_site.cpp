@@ -55,23 +55,31 @@ const SlaveTick& SlaveSite::tick(const SlaveSiteInput& in, SlaveSiteEvents& even
     }
   }
 
+  // The channel's effort output from the newest command (held between
+  // commands), then the hold factor, then the port's correction: the port
+  // counts the effort that actually enters the slave (docs/passivity.md).
+  const SlaveFlow flow{system_.state()[1], last_good_.acceleration_mps2};
+  t.channel_output = t.newest;
+  port_->channel_output(t.channel_output, flow, time_);
+
   if (options_.idealized) {
     t.safety = SupervisorOutput{SlaveStatus::kActive, 1.0, false, HoldCause::kNone};
   } else {
     t.safety = supervisor_.update({in.monotonic_ns, t.accepted_any, in.link.deadline_missed_total,
-                                   in.link.writer_alive, t.newest.force_n});
+                                   in.link.writer_alive, t.channel_output.force_n});
     if (t.safety.status_changed) events.status_changed(in.wall_ns, t.safety);
   }
 
   // In FAULT the applied command is zero and the state reports the last
   // finite output, so the master sees FAULT (docs/reliability.md).
-  t.applied = SafetySupervisor::apply(t.newest, t.fault ? 0.0 : t.safety.hold_factor);
+  t.applied = SafetySupervisor::apply(t.channel_output, t.fault ? 0.0 : t.safety.hold_factor);
+  port_->deliver(t.applied, flow, time_);
   t.raw_output = system_.output(t.applied);
   t.output = t.raw_output;
   if (!t.fault && !is_finite(t.output)) {
     t.fault = true;
     events.fault(in.wall_ns, "non-finite controller output: controller diverged");
-    t.applied = SafetySupervisor::apply(t.newest, 0.0);
+    t.applied = SafetySupervisor::apply(t.channel_output, 0.0);
   }
   t.hold_factor = t.fault ? 0.0 : t.safety.hold_factor;
   if (t.fault) {

@@ -42,13 +42,15 @@ struct SlaveSiteInput {
 };
 
 struct SlaveTick {
-  bool accepted_any = false;            // at least one command accepted this tick
-  ForceCommand newest;                  // the last accepted command (after the link port)
-  ForceCommand applied;                 // what the controller got: newest × hold factor
-  double hold_factor = 0.0;             // 0 in FAULT
-  SupervisorOutput safety;              // the supervisor's decision (idealized: ACTIVE, 1)
-  SlaveOutput output;                   // reported: in FAULT the last finite output, zero Fc
-  SlaveOutput raw_output;               // what the SlaveSystem computed this tick
+  bool accepted_any = false;    // at least one command accepted this tick
+  ForceCommand newest;          // the last accepted command (after the port's after_receive)
+  ForceCommand channel_output;  // the port's effort output from `newest` (held)
+  ForceCommand applied;         // what the controller got: channel_output × hold
+                                // factor, then the port's correction (deliver)
+  double hold_factor = 0.0;     // 0 in FAULT
+  SupervisorOutput safety;      // the supervisor's decision (idealized: ACTIVE, 1)
+  SlaveOutput output;           // reported: in FAULT the last finite output, zero Fc
+  SlaveOutput raw_output;       // what the SlaveSystem computed this tick
   std::span<const double> diagnostics;  // of `applied` (diagnostic_specs()); empty in FAULT
   SlaveState state;                     // to send (after the link port)
   bool fault = false;                   // FAULT (latched)

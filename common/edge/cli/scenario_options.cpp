@@ -1,8 +1,10 @@
 #include "common/edge/cli/scenario_options.hpp"
 
+#include <cctype>
 #include <map>
 #include <sstream>
 
+#include "common/core/link/link_layers.hpp"
 #include "common/edge/config/scenario_io.hpp"
 
 namespace ffteleop {
@@ -14,15 +16,25 @@ void ScenarioOptions::add_to(po::options_description& options) {
                         "base scenario: paper (literal reference) or paper-calibrated")(
       "config", po::value(&config_path),
       "scenario file (protobuf text format) merged over the preset")(
-      "set", po::value(&overrides)->composing(),
-      "override one field, PATH=VALUE as --print-config names it (repeatable)")(
+      "passivity", po::value(&passivity)->value_name("METHOD"),
+      ("passivity layer on the link (docs/passivity.md): " + link_layers().joined_names(", ") +
+       "; the same as --set passivity.method=METHOD")
+          .c_str())("set", po::value(&overrides)->composing(),
+                    "override one field, PATH=VALUE as --print-config names it (repeatable)")(
       "print-config", po::bool_switch(&print_config), "print the effective scenario and exit");
 }
 
 Scenario ScenarioOptions::resolve() const {
   Scenario scenario = preset_scenario(preset);
   if (!config_path.empty()) scenario = load_scenario_file(config_path, scenario);
-  apply_overrides(scenario, overrides);  // validated once, so related fields can change together
+  std::vector<std::string> all = overrides;
+  if (!passivity.empty()) {
+    // Registry names are lower case; the flag also takes TDPA, WAVE, NONE.
+    std::string method = passivity;
+    for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    all.insert(all.begin(), "passivity.method=" + method);
+  }
+  apply_overrides(scenario, all);  // validated once, so related fields can change together
   return scenario;
 }
 

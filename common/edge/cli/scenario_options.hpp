@@ -1,5 +1,5 @@
-// The scenario options every lab command shares: --preset, --config, --set,
-// --print-config. One place, so every command reads a scenario the same way.
+// The scenario options every lab command shares: --preset, --config,
+// --passivity, --set, --print-config. One place, so every command reads a scenario the same way.
 #pragma once
 
 #include <boost/program_options.hpp>
@@ -14,10 +14,12 @@ struct ScenarioOptions {
   std::string preset = "paper";
   std::string config_path;
   std::vector<std::string> overrides;
+  std::string passivity;  // --passivity: passivity.method, before the --set overrides
   bool print_config = false;
 
   void add_to(boost::program_options::options_description& options);
-  // Preset, then the file merged over it, then each --set in order. Throws ConfigError.
+  // Preset, then the file merged over it, then --passivity, then each --set in
+  // order. Throws ConfigError.
   Scenario resolve() const;
 };
 

@@ -15,6 +15,12 @@ using google::protobuf::Message;
 // from_proto casts enum numbers straight across.
 static_assert(static_cast<int>(CommandFilterMode::kFiltered) == config::CommandFilter::FILTERED);
 static_assert(static_cast<int>(CommandFilterMode::kExact) == config::CommandFilter::EXACT);
+static_assert(static_cast<int>(WaveGuard::kEnergy) == config::Wave::ENERGY);
+static_assert(static_cast<int>(WaveGuard::kNone) == config::Wave::NONE);
+
+template <typename T>
+constexpr bool is_enum_target =
+    std::is_same_v<T, CommandFilterMode> || std::is_same_v<T, WaveGuard>;
 
 template <typename T>
 constexpr FieldDescriptor::CppType cpp_type_of() {
@@ -25,7 +31,7 @@ constexpr FieldDescriptor::CppType cpp_type_of() {
   } else if constexpr (std::is_same_v<T, std::string>) {
     return FieldDescriptor::CPPTYPE_STRING;
   } else {
-    static_assert(std::is_same_v<T, CommandFilterMode>);
+    static_assert(is_enum_target<T>);
     return FieldDescriptor::CPPTYPE_ENUM;
   }
 }
@@ -62,7 +68,7 @@ void write(const scenario_schema::Field& field, Message& root) {
         if constexpr (std::is_same_v<T, std::string>) {
           reflection->SetString(message, leaf, *target);
         }
-        if constexpr (std::is_same_v<T, CommandFilterMode>) {
+        if constexpr (is_enum_target<T>) {
           reflection->SetEnumValue(message, leaf, static_cast<int>(*target));
         }
       },
@@ -86,8 +92,8 @@ void read_if_present(const Message& root, const scenario_schema::Field& field) {
         if constexpr (std::is_same_v<T, std::string>) {
           *target = reflection->GetString(*message, leaf);
         }
-        if constexpr (std::is_same_v<T, CommandFilterMode>) {
-          *target = static_cast<CommandFilterMode>(reflection->GetEnumValue(*message, leaf));
+        if constexpr (is_enum_target<T>) {
+          *target = static_cast<T>(reflection->GetEnumValue(*message, leaf));
         }
       },
       field.target);

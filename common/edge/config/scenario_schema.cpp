@@ -79,6 +79,10 @@ std::optional<Problem> check_field(const Field& f) {
     if (**m != CommandFilterMode::kFiltered && **m != CommandFilterMode::kExact) {
       return problem(std::to_string(static_cast<int>(**m)), "must be FILTERED or EXACT");
     }
+  } else if (const auto* g = std::get_if<WaveGuard*>(&f.target)) {
+    if (**g != WaveGuard::kEnergy && **g != WaveGuard::kNone) {
+      return problem(std::to_string(static_cast<int>(**g)), "must be ENERGY or NONE");
+    }
   } else {
     const std::string& text = *std::get<std::string*>(f.target);
     if (text.empty()) return problem(quote(text), "must not be empty");
@@ -129,7 +133,7 @@ std::optional<Problem> check_registered(const std::string& path, const std::stri
 }
 
 std::optional<Problem> check_relations(const Scenario& s) {
-  if (auto p = check_registered("link.layer", s.link.layer, link_layers())) return p;
+  if (auto p = check_registered("passivity.method", s.passivity.method, link_layers())) return p;
   if (auto p = check_registered("master.controller", s.master.controller, master_controllers())) {
     return p;
   }
@@ -190,7 +194,18 @@ std::vector<Field> fields(Scenario& s) {
       {"operator_model.contact_position_m", &s.operator_model.contact_position_m, kPositive},
       {"link.forward_delay_s", &s.link.forward_delay_s, kDelay},
       {"link.backward_delay_s", &s.link.backward_delay_s, kDelay},
-      {"link.layer", &s.link.layer, kAny},
+      {"passivity.method", &s.passivity.method, kAny},
+      {"passivity.tdpa.min_flow_mps", &s.passivity.tdpa.min_flow_mps, kNonNegative},
+      {"passivity.tdpa.min_effort_n", &s.passivity.tdpa.min_effort_n, kNonNegative},
+      {"passivity.tdpa.max_effort_correction_n", &s.passivity.tdpa.max_effort_correction_n,
+       kPositive},
+      {"passivity.tdpa.max_flow_correction_mps", &s.passivity.tdpa.max_flow_correction_mps,
+       kPositive},
+      {"passivity.wave.impedance_n_s_per_m",
+       &s.passivity.wave.impedance_n_s_per_m,
+       {.lo = 0.0, .hi = 1e6, .lo_open = true}},
+      {"passivity.wave.filter_cutoff_hz", &s.passivity.wave.filter_cutoff_hz, kNonNegative},
+      {"passivity.wave.guard", &s.passivity.wave.guard, kAny},
       {"master.controller", &s.master.controller, kAny},
       {"command_filter.mode", &s.command_filter.mode, kAny},
       {"command_filter.natural_frequency_rad_per_s", &s.command_filter.natural_frequency_rad_per_s,

@@ -22,7 +22,7 @@ struct Range {
   bool hi_open = false;
 };
 
-using Target = std::variant<double*, int*, std::string*, CommandFilterMode*>;
+using Target = std::variant<double*, int*, std::string*, CommandFilterMode*, WaveGuard*>;
 
 struct Field {
   std::string path;
