@@ -120,8 +120,9 @@ int run(int argc, char** argv) {
     recording.state_sent(tick.state);
     DiagnosticValues diagnostics;  // none in FAULT
     if (!tick.fault) diagnostics.assign(tick.diagnostics);
+    // The port's energy after this tick's deliver() (docs/passivity.md).
     recording.slave_step({wall_ns, tick.output, tick.applied, tick.state.status, tick.hold_factor,
-                          diagnostics, now_ns});
+                          diagnostics, now_ns, site.port().energy()});
     site.advance(missed, events);
     return go_on();
   });

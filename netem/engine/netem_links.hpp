@@ -15,9 +15,14 @@ namespace ffteleop::netem {
 
 // Serialized sizes on the wire (XCDR1 with its 4-byte encapsulation header),
 // what `rate` and `slot bytes` count per sample, live and offline alike.
-// The trailing stream_id is 8-aligned after the 4-byte enum: 4 bytes of padding.
-inline constexpr std::size_t kForceCommandWireBytes = 4 + 5 * 8 + 4 + 4 + 8;  // 60
-inline constexpr std::size_t kSlaveStateWireBytes = 4 + 10 * 8 + 4 + 4 + 8;   // 100
+// XCDR1 aligns each primitive to its size, counted from the end of the
+// header. ForceCommand: seq, stamp_ns and three doubles (40 bytes), the 4-byte
+// enum at 40, 4 bytes of padding so that stream_id is 8-aligned at 48, then
+// energy_in_j and wave_sqrt_w at 56 and 64 (already aligned): 72 + 4.
+// SlaveState: ten 8-byte fields (80), the enum at 80, 4 of padding, stream_id
+// at 88, the two doubles at 96 and 104: 112 + 4.
+inline constexpr std::size_t kForceCommandWireBytes = 4 + 5 * 8 + 4 + 4 + 8 + 2 * 8;  // 76
+inline constexpr std::size_t kSlaveStateWireBytes = 4 + 10 * 8 + 4 + 4 + 8 + 2 * 8;   // 116
 
 // Traces in the schedules must be loaded (load_traces()).
 inline SimulationLinks netem_links(const Schedule& forward, const Schedule& backward) {

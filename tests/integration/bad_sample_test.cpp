@@ -110,6 +110,22 @@ const BadKind kBadKinds[] = {
        c.stream_id = 0;
        c.force_n = kBadForce_n;
      }},
+    // The passivity layer's fields (docs/passivity.md, "Energy on the wire").
+    {"NaN energy", RejectReason::kNonFinite,
+     [](ForceCommand& c, std::uint64_t) {
+       c.energy_in_j = NAN;
+       c.force_n = kBadForce_n;
+     }},
+    {"negative energy", RejectReason::kOutOfRange,
+     [](ForceCommand& c, std::uint64_t) {
+       c.energy_in_j = -1.0;
+       c.force_n = kBadForce_n;
+     }},
+    {"Inf wave", RejectReason::kNonFinite,
+     [](ForceCommand& c, std::uint64_t) {
+       c.wave_sqrt_w = kInf;
+       c.force_n = kBadForce_n;
+     }},
     {"second stream, higher seq", RejectReason::kOtherStream,
      [](ForceCommand& c, std::uint64_t last) {
        c.stream_id = kSecondStream;

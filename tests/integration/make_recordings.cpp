@@ -113,7 +113,8 @@ void write_pair(const fs::path& dir, const Scenario& scenario, const std::string
       slave.command_received({applied, reception - kMs / 10, reception, true});
       last_applied = applied.seq;
     }
-    slave.slave_step({now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k]});
+    slave.slave_step(
+        {now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k], 0, {}});
     SlaveState state;
     state.seq = k + 1;
     state.stamp_ns = now + 50'000;  // published right after the step

@@ -338,6 +338,10 @@ static int run(const struct Options* o) {
     ramp((double)(seq - 1) * 1e-3, 1.0, o->force_n, &c);
     c.phase = ffteleop_msg_MOVE;
     c.stream_id = stream_id;
+    // The passivity layer's fields (docs/passivity.md, "Energy on the wire"):
+    // this master runs none, so 0, as ffteleop-master with --passivity none.
+    c.energy_in_j = 0.0;
+    c.wave_sqrt_w = 0.0;
     if (dds_write(writer, &c) < 0) {
       ++write_errors;
     } else {

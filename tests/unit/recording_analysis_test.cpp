@@ -513,7 +513,7 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
         last_applied = applied.seq;
       }
       ASSERT_TRUE(slave.slave_step(
-          {now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k]}));
+          {now, row.slave, applied, SlaveStatus::kActive, 1.0, collected.values[k], 0, {}}));
     }
     master.close();
     slave.close();

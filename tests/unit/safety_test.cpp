@@ -390,6 +390,58 @@ TEST(CommandValidator, BoundsTheStampAgeBothWays) {
   EXPECT_EQ(check(now - 400 * kMs), RejectReason::kNone);
 }
 
+// The passivity layer's fields (docs/passivity.md, "Energy on the wire"):
+// non-finite energy or wave is non_finite, a negative cumulative energy
+// out_of_range; a refused sample does not advance the stream.
+TEST(CommandValidator, RefusesBadPassivityFields) {
+  SafetyParams p;
+  CommandValidator v(p);
+  ForceCommand c;
+  c.stream_id = 7;
+  c.force_n = 0.0005;
+  std::uint64_t seq = 0;
+  auto check = [&](double energy_j, double wave) {
+    c.seq = ++seq;
+    c.energy_in_j = energy_j;
+    c.wave_sqrt_w = wave;
+    return v.check(c, 0, 0);
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(check(std::nan(""), 0.0), RejectReason::kNonFinite);
+  EXPECT_EQ(check(kInf, 0.0), RejectReason::kNonFinite);
+  EXPECT_EQ(check(0.0, std::nan("")), RejectReason::kNonFinite);
+  EXPECT_EQ(check(0.0, -kInf), RejectReason::kNonFinite);
+  EXPECT_EQ(check(-1e-9, 0.0), RejectReason::kOutOfRange);
+  EXPECT_EQ(check(-kInf, 0.0), RejectReason::kNonFinite);
+  EXPECT_EQ(v.last_accepted_seq(), 0u);
+  EXPECT_EQ(check(0.0, -0.3), RejectReason::kNone);  // a wave may be negative
+  EXPECT_EQ(check(2.5, 0.3), RejectReason::kNone);
+  EXPECT_EQ(v.last_accepted_seq(), seq);
+  EXPECT_EQ(v.rejected(RejectReason::kNonFinite), 5u);
+  EXPECT_EQ(v.rejected(RejectReason::kOutOfRange), 1u);
+}
+
+TEST(StateValidator, RefusesBadPassivityFields) {
+  StateValidator v(0.02);
+  SlaveState s;
+  s.stream_id = 1;
+  std::int64_t now = 0;
+  auto check = [&](double energy_j, double wave) {
+    ++s.seq;
+    s.energy_in_j = energy_j;
+    s.wave_sqrt_w = wave;
+    return v.check(s, now += kMs);
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(check(std::nan(""), 0.0), RejectReason::kNonFinite);
+  EXPECT_EQ(check(0.0, kInf), RejectReason::kNonFinite);
+  EXPECT_EQ(check(-0.5, 0.0), RejectReason::kOutOfRange);
+  EXPECT_EQ(v.current_stream(), 0u);
+  EXPECT_EQ(check(1e-3, -2.0), RejectReason::kNone);
+  EXPECT_EQ(v.rejected(RejectReason::kNonFinite), 2u);
+  EXPECT_EQ(v.rejected(RejectReason::kOutOfRange), 1u);
+}
+
 // The master's side: a restarted slave is a new stream, heard once the old
 // one is silent; a replayed or second state stream is refused; a FAULT state
 // (finite, as the slave publishes it) reaches the operator.

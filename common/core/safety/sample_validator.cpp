@@ -78,8 +78,12 @@ RejectReason CommandValidator::check(const ForceCommand& c, std::int64_t monoton
                                      std::int64_t realtime_ns) {
   RejectReason reason = RejectReason::kNone;
   if (!std::isfinite(c.force_n) || !std::isfinite(c.force_dot_nps) ||
-      !std::isfinite(c.force_ddot_nps2)) {
+      !std::isfinite(c.force_ddot_nps2) || !std::isfinite(c.energy_in_j) ||
+      !std::isfinite(c.wave_sqrt_w)) {
     reason = RejectReason::kNonFinite;
+  } else if (c.energy_in_j < 0.0) {
+    // A cumulative input energy (docs/passivity.md, "Energy on the wire").
+    reason = RejectReason::kOutOfRange;
   } else if (std::abs(c.force_n) > p_.max_abs_operator_force_n ||
              std::abs(c.force_dot_nps) > p_.max_abs_operator_force_rate_nps ||
              std::abs(c.force_ddot_nps2) > p_.max_abs_operator_force_accel_nps2 ||
@@ -104,10 +108,13 @@ RejectReason StateValidator::check(const SlaveState& s, std::int64_t monotonic_n
   RejectReason reason = RejectReason::kNone;
   if (!std::isfinite(s.position_m) || !std::isfinite(s.velocity_mps) ||
       !std::isfinite(s.acceleration_mps2) || !std::isfinite(s.measured_force_n) ||
-      !std::isfinite(s.control_force_n) || !std::isfinite(s.desired_force_n)) {
+      !std::isfinite(s.control_force_n) || !std::isfinite(s.desired_force_n) ||
+      !std::isfinite(s.energy_in_j) || !std::isfinite(s.wave_sqrt_w)) {
     reason = RejectReason::kNonFinite;
-  } else if (s.status != SlaveStatus::kActive && s.status != SlaveStatus::kSafeHold &&
-             s.status != SlaveStatus::kFault) {
+  } else if (s.energy_in_j < 0.0 ||
+             (s.status != SlaveStatus::kActive && s.status != SlaveStatus::kSafeHold &&
+              s.status != SlaveStatus::kFault)) {
+    // energy_in_j is cumulative (docs/passivity.md, "Energy on the wire").
     reason = RejectReason::kOutOfRange;
   } else {
     reason = streams_.check(s.stream_id, s.seq, monotonic_ns);

@@ -65,6 +65,8 @@ void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out) {
   out.force_ddot_nps2(in.force_ddot_nps2);
   out.phase(to_wire(in.phase));
   out.stream_id(in.stream_id);
+  out.energy_in_j(in.energy_in_j);
+  out.wave_sqrt_w(in.wave_sqrt_w);
 }
 
 void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out) {
@@ -80,6 +82,8 @@ void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out) {
   out.desired_force_n(in.desired_force_n);
   out.status(to_wire(in.status));
   out.stream_id(in.stream_id);
+  out.energy_in_j(in.energy_in_j);
+  out.wave_sqrt_w(in.wave_sqrt_w);
 }
 
 bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
@@ -89,6 +93,8 @@ bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out) {
   out.force_dot_nps = in.force_dot_nps();
   out.force_ddot_nps2 = in.force_ddot_nps2();
   out.stream_id = in.stream_id();
+  out.energy_in_j = in.energy_in_j();
+  out.wave_sqrt_w = in.wave_sqrt_w();
   return from_wire(in.phase(), out.phase);
 }
 
@@ -104,6 +110,8 @@ bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out) {
   out.control_force_n = in.control_force_n();
   out.desired_force_n = in.desired_force_n();
   out.stream_id = in.stream_id();
+  out.energy_in_j = in.energy_in_j();
+  out.wave_sqrt_w = in.wave_sqrt_w();
   return from_wire(in.status(), out.status);
 }
 

@@ -64,6 +64,8 @@ void to_proto(const ForceCommand& c, record::ForceCommand& out) {
   out.set_force_ddot_nps2(c.force_ddot_nps2);
   out.set_phase(static_cast<record::OperatorPhase>(c.phase));
   out.set_stream_id(c.stream_id);
+  out.set_energy_in_j(c.energy_in_j);
+  out.set_wave_sqrt_w(c.wave_sqrt_w);
 }
 
 void to_proto(const SlaveState& s, record::SlaveState& out) {
@@ -79,6 +81,8 @@ void to_proto(const SlaveState& s, record::SlaveState& out) {
   out.set_desired_force_n(s.desired_force_n);
   out.set_status(static_cast<record::SlaveStatus>(s.status));
   out.set_stream_id(s.stream_id);
+  out.set_energy_in_j(s.energy_in_j);
+  out.set_wave_sqrt_w(s.wave_sqrt_w);
 }
 
 ForceCommand from_proto(const record::ForceCommand& c) {
@@ -90,6 +94,8 @@ ForceCommand from_proto(const record::ForceCommand& c) {
   out.force_ddot_nps2 = c.force_ddot_nps2();
   out.phase = static_cast<OperatorPhase>(c.phase());
   out.stream_id = c.stream_id();
+  out.energy_in_j = c.energy_in_j();
+  out.wave_sqrt_w = c.wave_sqrt_w();
   return out;
 }
 
@@ -107,6 +113,8 @@ SlaveState from_proto(const record::SlaveState& s) {
   out.desired_force_n = s.desired_force_n();
   out.status = static_cast<SlaveStatus>(s.status());
   out.stream_id = s.stream_id();
+  out.energy_in_j = s.energy_in_j();
+  out.wave_sqrt_w = s.wave_sqrt_w();
   return out;
 }
 
@@ -225,6 +233,17 @@ void to_proto(const SlaveStepEntry& e, record::SlaveStep& out) {
   out.set_hold_factor(e.hold_factor);
   for (const double v : e.diagnostics.view()) out.add_diagnostic_values(v);
   out.set_monotonic_ns(e.monotonic_ns);
+  const PortEnergy& p = e.port_energy;
+  // Not written when all 0 (no passivity layer): the record stays as small as before.
+  if (p.in_j != 0.0 || p.out_j != 0.0 || p.dissipated_j != 0.0 || p.observed_j != 0.0 ||
+      p.correction != 0.0) {
+    record::PortEnergy& m = *out.mutable_port_energy();
+    m.set_in_j(p.in_j);
+    m.set_out_j(p.out_j);
+    m.set_dissipated_j(p.dissipated_j);
+    m.set_observed_j(p.observed_j);
+    m.set_correction(p.correction);
+  }
 }
 
 void to_proto(std::int64_t stamp_ns, EventKind kind, double value, std::string_view detail,
@@ -315,6 +334,8 @@ std::optional<RecordBody> body_from_proto(const record::Record& r) {
       e.status = static_cast<SlaveStatus>(m.status());
       e.hold_factor = m.hold_factor();
       e.monotonic_ns = m.monotonic_ns();
+      const record::PortEnergy& p = m.port_energy();  // all 0 when absent
+      e.port_energy = {p.in_j(), p.out_j(), p.dissipated_j(), p.observed_j(), p.correction()};
       if (m.diagnostic_values_size() > 0) {
         e.diagnostics.assign(
             {m.diagnostic_values().data(), static_cast<std::size_t>(m.diagnostic_values_size())});

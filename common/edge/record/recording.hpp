@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/core/control/controller.hpp"
+#include "common/core/link/link_port.hpp"
 #include "common/core/model/samples.hpp"
 #include "common/core/safety/sample_validator.hpp"
 #include "common/core/sim/slave_system.hpp"
@@ -134,6 +135,9 @@ struct SlaveStepEntry {
   DiagnosticValues diagnostics;  // named by the header's diagnostic_names
   // CLOCK_MONOTONIC at the step (the supervisor's clock), 0: unknown.
   std::int64_t monotonic_ns = 0;
+  // The slave's link port after the step (SlaveSite::port().energy()); all 0
+  // without a passivity layer and in recordings older than the field.
+  PortEnergy port_energy;
 };
 
 struct EventEntry {
