@@ -16,6 +16,8 @@ ffteleop_unit_test(backstepping_test SOURCES unit/backstepping_test.cpp LIBS fft
 ffteleop_unit_test(paper_scenario_test SOURCES unit/paper_scenario_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(controller_registry_test SOURCES unit/controller_registry_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(slave_system_test SOURCES unit/slave_system_test.cpp LIBS ffteleop_core)
+ffteleop_unit_test(passivity_test SOURCES unit/passivity_test.cpp
+  LIBS ffteleop_core ffteleop_netem_engine)
 # A slave controller's own test is tests/unit/controllers/<name>_test.cpp
 # (docs/controllers.md): each becomes controller_<name>_test, nothing to list here.
 file(GLOB FFTELEOP_CONTROLLER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/controllers/*_test.cpp)
@@ -127,6 +129,15 @@ target_compile_definitions(live_netem_test PRIVATE
   FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
 add_dependencies(live_netem_test ffteleop-slave ffteleop-master ffteleop-netem)
 ffteleop_live_gtest(live_netem_test 400)
+
+# The passivity layers (TDPA, wave variables) live through ffteleop-netem.
+add_executable(live_passivity_test integration/live_passivity_test.cpp)
+target_link_libraries(live_passivity_test PRIVATE ffteleop_lab ffteleop_rt GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(live_passivity_test PRIVATE
+  FFTELEOP_SLAVE="$<TARGET_FILE:ffteleop-slave>" FFTELEOP_MASTER="$<TARGET_FILE:ffteleop-master>"
+  FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
+add_dependencies(live_passivity_test ffteleop-slave ffteleop-master ffteleop-netem)
+ffteleop_live_gtest(live_passivity_test 120)
 
 # Issue #7: process faults (kill -9, SIGSTOP, a loss burst) and bad samples, live.
 foreach(name fault bad_sample)

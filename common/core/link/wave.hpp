@@ -56,6 +56,9 @@ class WaveMasterPort final : public MasterPort {
   void display(OperatorPerception& seen, double effort_n, const PortTime& time) override;
   void before_send(ForceCommand& command, const PortTime& time) override;
   PortEnergy energy() const override { return energy_; }
+  // ½∫u² dt sent, and ½∫v² dt put out from the received waves.
+  double sent_wave_energy_j() const { return sent_energy_j_; }
+  double received_wave_energy_out_j() const { return returning_.output_energy_j(); }
 
  private:
   WaveParams p_;
@@ -75,6 +78,9 @@ class WaveSlavePort final : public SlavePort {
   void deliver(ForceCommand& command, const SlaveFlow& flow, const PortTime& time) override;
   void before_send(SlaveState& state, const PortTime& time) override;
   PortEnergy energy() const override { return energy_; }
+  // ½∫v² dt sent, and ½∫u² dt put out from the received waves.
+  double sent_wave_energy_j() const { return sent_energy_j_; }
+  double received_wave_energy_out_j() const { return forward_.output_energy_j(); }
 
  private:
   WaveParams p_;
