@@ -16,9 +16,13 @@ void WaveReceiver::receive(std::uint64_t stream_id, double wave, double sender_e
 double WaveReceiver::output(double dt_s) {
   double w = held_;
   if (p_.filter_cutoff_hz > 0.0) {
-    // First-order low-pass, exact discretization of ω/(s + ω) for a held input.
-    const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * p_.filter_cutoff_hz * dt_s);
-    filtered_ += a * (held_ - filtered_);
+    // First-order low-pass, exact discretization of ω/(s + ω) for a held
+    // input; the coefficient is kept while dt stays the same.
+    if (dt_s != filter_dt_s_) {
+      filter_dt_s_ = dt_s;
+      filter_gain_ = 1.0 - std::exp(-2.0 * std::numbers::pi * p_.filter_cutoff_hz * dt_s);
+    }
+    filtered_ += filter_gain_ * (held_ - filtered_);
     w = filtered_;
   }
   const double energy_j = 0.5 * w * w * dt_s;

@@ -44,6 +44,8 @@ class WaveReceiver {
   PeerEnergy peer_;
   double held_ = 0.0;
   double filtered_ = 0.0;
+  double filter_dt_s_ = 0.0;
+  double filter_gain_ = 0.0;
   double out_j_ = 0.0;
   double guarded_j_ = 0.0;
 };
