@@ -57,6 +57,11 @@ std::string metrics_to_json(const std::string& controller, const std::string& sc
   field(out, "max_abs_velocity_mps", m.max_abs_velocity_mps);
   out += ", \"finite\": ";
   out += m.finite ? "true" : "false";
+  // Transparency (docs/passivity.md, "Transparency"), SI units as the rest.
+  field(out, "force_error_rms_n", m.force_error_rms_n);
+  field(out, "contact_force_error_rms_n", m.contact_force_error_rms_n);
+  field(out, "max_abs_position_drift_m", m.max_abs_position_drift_m);
+  field(out, "dissipated_energy_j", m.dissipated_energy_j);
   out += ", \"scenario\": " + json_string(scenario_name) + "}";
   return out;
 }

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "common/core/link/link_layers.hpp"
 #include "common/core/sim/simulator.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/record/recording_reader.hpp"
@@ -227,6 +228,11 @@ int run_sweep_command(int argc, char** argv) {
   std::string file, out_dir;
   unsigned jobs = std::max(1U, std::thread::hardware_concurrency());
   bool live = false, restart = false, list = false;
+  std::string passivity;
+  const std::string passivity_help =
+      "METHOD[,METHOD...]: sweep the passivity layer (" + link_layers().joined_names() +
+      ") as an axis: replaces the values of the file's axis of strings that sets "
+      "passivity.method, or adds an axis \"passivity\" (varying fastest) that does";
   LiveSettings live_settings;
   po::options_description options(
       "Usage: ffteleop sweep EXPERIMENT_FILE [options]\n\n"
@@ -250,7 +256,8 @@ int run_sweep_command(int argc, char** argv) {
       "idealized", po::bool_switch(&offline_simulator_options.idealized),
       "offline: bypass the safety path (validators, safe hold); such points have their "
       "own digests, so OUT never mixes them with default ones")(
-      "no-plot", "skip the figures (and the report's figures)");
+      "no-plot", "skip the figures (and the report's figures)")("passivity", po::value(&passivity),
+                                                                passivity_help.c_str());
   po::options_description hidden;
   hidden.add_options()("experiment", po::value(&file));
   po::options_description all;
@@ -274,6 +281,18 @@ int run_sweep_command(int argc, char** argv) {
   }
 
   Experiment experiment = load_experiment(file);
+  std::vector<std::string> methods;
+  if (vm.count("passivity")) {
+    std::size_t begin = 0;
+    for (;;) {
+      const std::size_t comma = passivity.find(',', begin);
+      const std::string name = passivity.substr(begin, comma - begin);
+      if (!name.empty()) methods.push_back(name);
+      if (comma == std::string::npos) break;
+      begin = comma + 1;
+    }
+    override_passivity_axis(experiment, methods);
+  }
   if (offline_simulator_options.idealized) mark_idealized(experiment);
   const std::vector<SweepPoint>& points = experiment.points;
   if (list) {
@@ -292,7 +311,16 @@ int run_sweep_command(int argc, char** argv) {
     fs::remove(fs::path(out_dir) / "results.csv");
     fs::remove(fs::path(out_dir) / "results.jsonl");
   }
-  fs::copy_file(file, fs::path(out_dir) / "experiment.pbtxt", fs::copy_options::overwrite_existing);
+  if (methods.empty()) {
+    fs::copy_file(file, fs::path(out_dir) / "experiment.pbtxt",
+                  fs::copy_options::overwrite_existing);
+  } else {
+    // The copy states the axis --passivity gave, so `ffteleop report OUT` sees the same points.
+    std::ofstream copy(fs::path(out_dir) / "experiment.pbtxt", std::ios::binary);
+    copy << "# " << file << " with --passivity " << passivity << "\n"
+         << experiment_text_with_passivity(file, methods);
+    if (!copy) throw std::runtime_error(out_dir + "/experiment.pbtxt: cannot write");
+  }
 
   const SweepTable table(experiment);
   SweepStore store(out_dir, table.csv_header(), points);

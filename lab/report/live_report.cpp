@@ -59,6 +59,16 @@ const Row kRows[] = {
      [](const Metrics& m) { return std::optional<double>(m.max_abs_fc_dot_nps); }},
     {"final Fm", "mN", 1e3,
      [](const Metrics& m) { return std::optional<double>(m.final_measured_force_n); }},
+    // Transparency (docs/passivity.md, "Transparency"); a slave's recording
+    // alone has no master position, so the drift may be absent.
+    {"force_error_rms_n", "mN", 1e3,
+     [](const Metrics& m) { return std::optional<double>(m.force_error_rms_n); }},
+    {"contact_force_error_rms_n", "mN", 1e3,
+     [](const Metrics& m) { return m.contact_force_error_rms_n; }},
+    {"max_abs_position_drift_m", "mm", 1e3,
+     [](const Metrics& m) { return m.max_abs_position_drift_m; }},
+    {"dissipated_energy_j", "µJ", 1e6,
+     [](const Metrics& m) { return std::optional<double>(m.dissipated_energy_j); }},
 };
 
 std::string delay_row(const char* what, const std::optional<DelayStats>& d) {

@@ -49,6 +49,11 @@ const MetricRow kMetricRows[] = {
     {"final Fm", "mN", 1e3, nullptr, &Metrics::final_measured_force_n},
     {"control_tv_n", "mN", 1e3, nullptr, &Metrics::control_tv_n},
     {"max_abs_fc_dot_nps", "mN/s", 1e3, nullptr, &Metrics::max_abs_fc_dot_nps},
+    // Transparency (docs/passivity.md, "Transparency").
+    {"force_error_rms_n", "mN", 1e3, nullptr, &Metrics::force_error_rms_n},
+    {"contact_force_error_rms_n", "mN", 1e3, &Metrics::contact_force_error_rms_n, nullptr},
+    {"max_abs_position_drift_m", "mm", 1e3, &Metrics::max_abs_position_drift_m, nullptr},
+    {"dissipated_energy_j", "µJ", 1e6, nullptr, &Metrics::dissipated_energy_j},
 };
 
 std::string metric_cell(const Metrics& m, const MetricRow& row) {

@@ -39,9 +39,9 @@ void write_text(const fs::path& path, const std::string& text) {
 
 std::string values_summary(const SweepAxis& axis) {
   const std::size_t n = axis.values.size();
-  if (n <= 8) {
+  if (n <= 8 || axis.is_text()) {
     std::string out;
-    for (double v : axis.values) out += (out.empty() ? "" : ", ") + format_axis_value(v);
+    for (double v : axis.values) out += (out.empty() ? "" : ", ") + axis_value_text(axis, v);
     return out;
   }
   return format_axis_value(axis.values.front()) + ", " + format_axis_value(axis.values[1]) +

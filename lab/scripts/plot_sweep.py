@@ -6,8 +6,13 @@ controller (and per combination of the other axes' values, at most four), with
 diverged runs drawn as crosses off the line and each controller's stability
 boundary (the first axis value at which it diverged) as a dotted vertical line;
 plus stability-vs-AXIS.png, which run diverged where. Writes OUT/tables.md (the
-stability boundaries and the metrics of every point, in the paper's units) and
-prints the path of every figure it wrote, one per line.
+stability boundaries, which run is best per metric at each value of the first
+number axis, and the metrics of every point, in the paper's units) and prints
+the path of every figure it wrote, one per line.
+
+An axis of words (e.g. `passivity`: none, tdpa, wave) is drawn as categories
+in the file's order; it has no stability boundary of its own, and along the
+number axes each of its values is a line of its own.
 
 Runs with Debian's /usr/bin/python3 (matplotlib + numpy), no display needed.
 """
@@ -37,9 +42,23 @@ METRICS = {
     "max_abs_fc_dot_nps": ("max |dFc/dt| [mN/s]", 1e3),
     "peak_contact_force_n": ("peak contact force [mN]", 1e3),
     "max_abs_velocity_mps": ("max |velocity| [mm/s]", 1e3),
+    # Transparency (docs/passivity.md, "Transparency").
+    "force_error_rms_n": ("RMS force error Fm - Fd [mN]", 1e3),
+    "contact_force_error_rms_n": ("RMS force error in contact [mN]", 1e3),
+    "max_abs_position_drift_m": ("max |position drift| [mm]", 1e3),
+    "dissipated_energy_j": ("energy dissipated by the layer [µJ]", 1e6),
 }
 TABLE_METRICS = ("rise_time_s", "puncture_overshoot_mps", "impact_force_n",
-                 "collision_settling_s", "control_tv_n", "max_abs_velocity_mps")
+                 "collision_settling_s", "control_tv_n", "max_abs_velocity_mps",
+                 "force_error_rms_n", "max_abs_position_drift_m", "dissipated_energy_j")
+# Compared in "Best per metric" (lower is better for each; the energy a layer
+# burns is its price, reported, not a contest; a run without the
+# metric, e.g. never reaching v_des, or a diverged run, does not compete).
+BEST_METRICS = ("force_error_rms_n", "contact_force_error_rms_n", "max_abs_position_drift_m",
+                "rise_time_s", "impact_force_n", "max_abs_velocity_mps")
+
+# Axis name -> its words in first-seen order, for an axis of words.
+TEXT_ORDER = {}
 
 
 class SweepError(Exception):
@@ -68,11 +87,29 @@ def read_results(path, axes):
         raise SweepError(f"{path}: missing columns {', '.join(missing)}")
     for row in rows:
         row["_index"] = int(row["index"])
+    rows.sort(key=lambda r: r["_index"])
+    TEXT_ORDER.clear()
+    for a in axes:
+        if any(r[a] != "" and math.isnan(number(r[a])) for r in rows):
+            TEXT_ORDER[a] = []
+            for r in rows:
+                if r[a] not in TEXT_ORDER[a]:
+                    TEXT_ORDER[a].append(r[a])
+    for row in rows:
         row["_diverged"] = row["diverged"] == "true"
         for a in axes:
-            row["_" + a] = number(row[a])
-    rows.sort(key=lambda r: r["_index"])
+            # An axis of words sorts by its position in the file.
+            row["_" + a] = TEXT_ORDER[a].index(row[a]) if a in TEXT_ORDER else number(row[a])
     return rows
+
+
+def is_text(axis):
+    return axis in TEXT_ORDER
+
+
+def axis_text(axis, value):
+    """A value of `axis` as written in the results."""
+    return TEXT_ORDER[axis][value] if is_text(axis) else fmt(value)
 
 
 def controllers_in(rows):
@@ -93,7 +130,7 @@ def combinations(rows, others):
 
 
 def fmt(value):
-    return f"{value:g}"
+    return value if isinstance(value, str) else f"{value:g}"
 
 
 def series(rows, axis, others, combo, controller):
@@ -115,7 +152,7 @@ def boundary(points, axis):
 def label_for(controller, others, combo):
     name = pf.display_name(controller)
     if others:
-        name += " (" + ", ".join(f"{a}={fmt(v)}" for a, v in zip(others, combo)) + ")"
+        name += " (" + ", ".join(f"{a}={axis_text(a, v)}" for a, v in zip(others, combo)) + ")"
     return name
 
 
@@ -143,10 +180,11 @@ def plot_metric(rows, axis, others, metric, controllers, out_dir, title, written
             if bad:
                 ax.plot([b[0] for b in bad], [b[1] for b in bad], color=colour, linestyle="none",
                         marker="x", markersize=6)
-            first_bad = boundary(points, axis)[1]
+            first_bad = None if is_text(axis) else boundary(points, axis)[1]
             if first_bad is not None:
                 ax.axvline(first_bad, color=colour, linestyle=":", linewidth=1.2)
             drawn = drawn or any(math.isfinite(v) for v in y)
+    text_ticks(ax, axis)
     ax.set_xlabel(axis)
     ax.set_ylabel(label)
     ax.set_title(pf.title(f"{label.split(' [')[0]} vs {axis}", title), fontsize=10)
@@ -159,6 +197,12 @@ def plot_metric(rows, axis, others, metric, controllers, out_dir, title, written
     ax.text(0.99, 0.01, "x: diverged   dotted: stability boundary", transform=ax.transAxes,
             ha="right", va="bottom", fontsize=6, color="0.4")
     pf.save(fig, out_dir, f"{metric}-vs-{axis}.png", written)
+
+
+def text_ticks(ax, axis):
+    if is_text(axis):
+        ax.set_xticks(range(len(TEXT_ORDER[axis])))
+        ax.set_xticklabels(TEXT_ORDER[axis])
 
 
 def plot_stability(rows, axis, others, controllers, out_dir, title, written):
@@ -175,6 +219,7 @@ def plot_stability(rows, axis, others, controllers, out_dir, title, written):
                 ax.plot(r["_" + axis], y, linestyle="none",
                         marker="x" if r["_diverged"] else "o",
                         color="#d62728" if r["_diverged"] else "#2ca02c", markersize=5)
+    text_ticks(ax, axis)
     ax.set_yticks(range(len(labels)))
     ax.set_yticklabels(labels, fontsize=7)
     ax.set_ylim(-0.5, len(labels) - 0.5)
@@ -192,7 +237,7 @@ def markdown_tables(rows, axes, controllers, divergence_speed):
         diverged = [r["controller"] for r in rows if r["_diverged"]]
         out += ["No axis is swept (one point per controller). Diverged: "
                 + (", ".join(diverged) if diverged else "none") + ".", ""]
-    for axis in axes:
+    for axis in (a for a in axes if not is_text(a)):
         others = [a for a in axes if a != axis]
         out += [f"| {axis}: controller | last stable | first diverged |", "|---|---|---|"]
         for controller in controllers:
@@ -205,19 +250,89 @@ def markdown_tables(rows, axes, controllers, divergence_speed):
                            f"{'—' if stable is None else fmt(stable)} | "
                            f"{'none diverged' if bad is None else fmt(bad)} |")
         out.append("")
+    out += best_tables(rows, axes, controllers)
     out += ["## Metrics of every point", "",
-            "Units as in the paper: mm/s, mN, s. An empty cell: the metric does not apply "
-            "(no puncture, no contact, never settled).", ""]
+            "Units as in the paper: mm/s, mN, s; position drift mm, energy µJ. An empty cell: "
+            "the metric does not apply (no puncture, no contact, never settled).", ""]
     header = [*axes, "controller", "diverged", *(METRICS[m][0] for m in TABLE_METRICS)]
     out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in rows:
-        cells = [fmt(r["_" + a]) for a in axes] + [r["controller"],
+        cells = [axis_text(a, r["_" + a]) for a in axes] + [r["controller"],
                                                   "**yes**" if r["_diverged"] else "no"]
         for m in TABLE_METRICS:
             v = number(r[m]) * METRICS[m][1]
             cells.append(f"{v:.4g}" if math.isfinite(v) else "")
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
+
+
+def best_tables(rows, axes, controllers):
+    """Which run is best per metric at each value of the first number axis (the
+    other number axes held, every controller and value of the words axes
+    competing), and how often each value of a words axis wins, per controller."""
+    numeric = [a for a in axes if not is_text(a)]
+    text = [a for a in axes if is_text(a)]
+    if not numeric or (len(controllers) < 2 and not text):
+        return []
+    axis, held = numeric[0], numeric[1:]
+    metrics = [m for m in BEST_METRICS if m in rows[0]
+               and any(math.isfinite(number(r[m])) and number(r[m]) != 0 for r in rows)]
+    out = ["## Best per metric", "",
+           f"At each {axis}: the stable run with the lowest value of each metric, among every "
+           "controller" + (" and " + ", ".join(text) if text else "") + " (ties: each listed). "
+           "Runs that diverged or lack the metric (e.g. never reached v_des) do not compete; "
+           "— : no run qualifies.", ""]
+    for held_combo in sorted({tuple(r["_" + a] for a in held) for r in rows}):
+        if held:
+            out += ["**" + ", ".join(f"{a}={axis_text(a, v)}" for a, v in zip(held, held_combo))
+                    + "**", ""]
+        header = [axis] + [METRICS[m][0] for m in metrics]
+        out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for value in sorted({r["_" + axis] for r in rows}):
+            here = [r for r in rows if r["_" + axis] == value
+                    and tuple(r["_" + a] for a in held) == held_combo]
+            cells = [fmt(value)]
+            for m in metrics:
+                ok = [r for r in here if not r["_diverged"] and math.isfinite(number(r[m]))]
+                if not ok:
+                    cells.append("—")
+                    continue
+                best = min(number(r[m]) for r in ok)
+                winners = [label_for(r["controller"], text, tuple(r["_" + a] for a in text))
+                           for r in ok if number(r[m]) <= best * (1 + 1e-9) + 1e-15]
+                cells.append(f"{best * METRICS[m][1]:.3g}: " + "; ".join(winners))
+            out.append("| " + " | ".join(cells) + " |")
+        out.append("")
+    for t in text:
+        out += [f"### Which {t} wins, per controller", "",
+                f"For each controller, at each {axis}" + (" and " + ", ".join(held) if held else "")
+                + f" and each metric above: the {t} with the lowest value among the stable runs "
+                f"of that controller (a tie counts for each). Stable: runs of that {t} that did "
+                "not diverge.", ""]
+        words = TEXT_ORDER[t]
+        header = ["controller"] + [f"{w}: wins" for w in words] + [f"{w}: stable" for w in words]
+        out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        rest = [a for a in axes if a != t]
+        for controller in controllers:
+            mine = [r for r in rows if r["controller"] == controller]
+            wins = [0] * len(words)
+            for combo in sorted({tuple(r["_" + a] for a in rest) for r in mine}):
+                group = [r for r in mine if tuple(r["_" + a] for a in rest) == combo]
+                for m in metrics:
+                    ok = [r for r in group if not r["_diverged"] and math.isfinite(number(r[m]))]
+                    if len(ok) < 2:
+                        continue
+                    best = min(number(r[m]) for r in ok)
+                    for r in ok:
+                        if number(r[m]) <= best * (1 + 1e-9) + 1e-15:
+                            wins[r["_" + t]] += 1
+            stable = [sum(1 for r in mine if r["_" + t] == i and not r["_diverged"])
+                      for i in range(len(words))]
+            total = [sum(1 for r in mine if r["_" + t] == i) for i in range(len(words))]
+            out.append("| " + " | ".join([pf.display_name(controller)] + [str(w) for w in wins]
+                                         + [f"{s} of {n}" for s, n in zip(stable, total)]) + " |")
+        out.append("")
+    return out
 
 
 def build_parser():

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "common/core/link/link_layers.hpp"
 #include "common/edge/config/scenario_io.hpp"
 #include "common/edge/config/scenario_proto.hpp"
 #include "ffteleop/version.hpp"
@@ -162,6 +163,12 @@ std::string format_axis_value(double value) {
   return text;
 }
 
+std::string axis_value_text(const SweepAxis& axis, double value) {
+  if (!axis.is_text()) return format_axis_value(value);
+  const auto i = static_cast<std::size_t>(value);
+  return i < axis.strings.size() ? axis.strings[i] : format_axis_value(value);
+}
+
 std::string substitute_axes(const std::string& text, const std::vector<SweepAxis>& axes,
                             const std::vector<double>& values, const std::string& where) {
   std::string out;
@@ -177,7 +184,7 @@ std::string substitute_axes(const std::string& text, const std::vector<SweepAxis
     std::size_t i = 0;
     while (i < axes.size() && axes[i].name != name) ++i;
     if (i == axes.size()) fail(where, "{" + name + "}: no axis of that name");
-    out += text.substr(pos, open - pos) + format_axis_value(values[i]);
+    out += text.substr(pos, open - pos) + axis_value_text(axes[i], values[i]);
     pos = close + 1;
   }
   return out + text.substr(pos);
@@ -226,6 +233,7 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
   std::size_t points = e.controllers.size();
   for (int i = 0; i < proto.axis_size(); ++i) {
     const config::Axis& a = proto.axis(i);
+    const bool text = a.strings_size() > 0;
     SweepAxis axis;
     axis.where = where.at({{"axis", i}});
     axis.name = a.name();
@@ -253,10 +261,19 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
              "axis " + axis.name + " set field = \"" + t.field() + "\": no such scenario field");
       }
       const auto type = chain.back()->cpp_type();
-      if (type != pb::FieldDescriptor::CPPTYPE_DOUBLE &&
-          type != pb::FieldDescriptor::CPPTYPE_FLOAT &&
-          type != pb::FieldDescriptor::CPPTYPE_INT32 &&
-          type != pb::FieldDescriptor::CPPTYPE_INT64) {
+      if (text) {
+        if (type != pb::FieldDescriptor::CPPTYPE_STRING &&
+            type != pb::FieldDescriptor::CPPTYPE_ENUM) {
+          fail(at, "axis " + axis.name + " set field = \"" + t.field() +
+                       "\": not a text field (an axis of strings sets text fields only)");
+        }
+        if (t.has_scale()) {
+          fail(at, "axis " + axis.name + " set scale: an axis of strings takes no scale");
+        }
+      } else if (type != pb::FieldDescriptor::CPPTYPE_DOUBLE &&
+                 type != pb::FieldDescriptor::CPPTYPE_FLOAT &&
+                 type != pb::FieldDescriptor::CPPTYPE_INT32 &&
+                 type != pb::FieldDescriptor::CPPTYPE_INT64) {
         fail(at, "axis " + axis.name + " set field = \"" + t.field() + "\": not a number field");
       }
       if (!targeted_fields.insert(t.field()).second) {
@@ -270,10 +287,37 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
       }
       axis.targets.push_back({t.field(), scale});
     }
-    if (a.values_size() > 0 && a.has_range()) {
-      fail(axis.where, "axis " + axis.name + ": give values or range, not both");
+    if ((a.values_size() > 0) + a.has_range() + text > 1) {
+      fail(axis.where, "axis " + axis.name + ": give values, range or strings, only one of them");
     }
-    if (a.has_range()) {
+    if (text) {
+      if (a.strings_size() > static_cast<int>(kMaxAxisValues)) {
+        fail(axis.where,
+             "axis " + axis.name + ": at most " + std::to_string(kMaxAxisValues) + " values");
+      }
+      for (int j = 0; j < a.strings_size(); ++j) {
+        const std::string& word = a.strings(j);
+        const std::string at = where.at({{"axis", i}, {"strings", j}});
+        for (const std::string& seen : axis.strings) {
+          if (seen == word)
+            fail(at, "axis " + axis.name + " strings = \"" + word + "\": given twice");
+        }
+        // Each word must be a valid value of every field it sets (for
+        // passivity.method: a name in the link_layers() registry).
+        std::vector<std::string> assignments;
+        for (const AxisTarget& target : axis.targets)
+          assignments.push_back(target.field + "=" + word);
+        Scenario probe = e.scenario;
+        try {
+          apply_overrides(probe, assignments);
+        } catch (const ConfigError& error) {
+          fail(at, "axis " + axis.name + " strings = \"" + word +
+                       "\": " + strip_source(error.what(), "--set"));
+        }
+        axis.strings.push_back(word);
+        axis.values.push_back(static_cast<double>(j));
+      }
+    } else if (a.has_range()) {
       axis.values = range_values(a.range(), where.at({{"axis", i}, {"range", -1}}));
     } else {
       for (int j = 0; j < a.values_size(); ++j) {
@@ -336,6 +380,83 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
   return e;
 }
 
+void override_passivity_axis(Experiment& e, const std::vector<std::string>& methods,
+                             std::size_t max_points) {
+  constexpr const char* kField = "passivity.method";
+  if (methods.empty()) {
+    fail("--passivity", "no method given (registered: " + link_layers().joined_names() + ")");
+  }
+  SweepAxis axis;
+  for (const std::string& name : methods) {
+    if (link_layers().find(name) == nullptr) {
+      fail("--passivity", link_layers().unknown_name_message(name));
+    }
+    for (const std::string& seen : axis.strings) {
+      if (seen == name) fail("--passivity", "'" + name + "': given twice");
+    }
+    axis.values.push_back(static_cast<double>(axis.strings.size()));
+    axis.strings.push_back(name);
+  }
+  SweepAxis* existing = nullptr;
+  for (SweepAxis& a : e.axes) {
+    for (const AxisTarget& t : a.targets) {
+      if (t.field == kField) existing = &a;
+    }
+  }
+  if (existing != nullptr) {
+    if (existing->targets.size() != 1 || !existing->is_text()) {
+      fail(existing->where,
+           "axis " + existing->name +
+               " sets passivity.method with other fields or numbers: --passivity "
+               "can replace only an axis of strings that sets passivity.method alone");
+    }
+    existing->strings = axis.strings;
+    existing->values = axis.values;
+  } else {
+    for (const SweepAxis& a : e.axes) {
+      if (a.name == kPassivityAxisName) {
+        fail(a.where,
+             std::string("axis ") + kPassivityAxisName +
+                 " exists and does not set passivity.method: --passivity cannot add its axis");
+      }
+    }
+    axis.name = kPassivityAxisName;
+    axis.targets.push_back({kField, 1.0});
+    axis.where = "--passivity";
+    e.axes.push_back(std::move(axis));
+  }
+  std::size_t points = e.controllers.size();
+  for (const SweepAxis& a : e.axes) points *= a.values.size();
+  if (points > max_points) {
+    fail("--passivity", "the sweep would have more than " + std::to_string(max_points) + " points");
+  }
+  e.points = expand_points(e);
+}
+
+std::string experiment_text_with_passivity(const std::string& path,
+                                           const std::vector<std::string>& methods) {
+  config::Experiment proto;
+  read_text_format_file(path, proto);
+  config::Axis* axis = nullptr;
+  for (config::Axis& a : *proto.mutable_axis()) {
+    for (const config::Target& t : a.set()) {
+      if (t.field() == "passivity.method") axis = &a;
+    }
+  }
+  if (axis == nullptr) {
+    axis = proto.add_axis();
+    axis->set_name(kPassivityAxisName);
+    axis->add_set()->set_field("passivity.method");
+  }
+  axis->clear_strings();
+  for (const std::string& m : methods) axis->add_strings(m);
+  pb::TextFormat::Printer printer;
+  printer.SetUseUtf8StringEscaping(true);
+  std::string text;
+  printer.PrintToString(proto, &text);
+  return text;
+}
+
 std::vector<SweepPoint> expand_points(const Experiment& e) {
   std::vector<SweepPoint> points;
   std::vector<std::size_t> at(e.axes.size(), 0);  // odometer over the axes
@@ -346,9 +467,11 @@ std::vector<SweepPoint> expand_points(const Experiment& e) {
     for (std::size_t i = 0; i < e.axes.size(); ++i) {
       const SweepAxis& axis = e.axes[i];
       values.push_back(axis.values[at[i]]);
-      description += "|" + axis.name + "=" + format_axis_value(values.back());
+      description += "|" + axis.name + "=" + axis_value_text(axis, values.back());
       for (const AxisTarget& t : axis.targets) {
-        assignments.push_back(t.field + "=" + format_axis_value(values.back() * t.scale));
+        assignments.push_back(
+            t.field + "=" +
+            (axis.is_text() ? axis.strings[at[i]] : format_axis_value(values.back() * t.scale)));
       }
     }
     auto where_axes = [&] {

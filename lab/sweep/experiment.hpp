@@ -25,8 +25,14 @@ struct AxisTarget {
 struct SweepAxis {
   std::string name;  // column name and {name} placeholder
   std::vector<AxisTarget> targets;
+  // A number axis: the values. An axis of words (`strings`): the words, and
+  // `values` holds their positions 0, 1, ... (so a point's axis_values stays
+  // numeric); axis_value_text() gives either as text.
   std::vector<double> values;
+  std::vector<std::string> strings;
   std::string where;  // "file:line:column" of the axis, for errors
+
+  bool is_text() const { return !strings.empty(); }
 };
 
 struct SweepPoint {
@@ -76,6 +82,28 @@ void mark_idealized(Experiment& experiment);
 
 // The shortest decimal that reads back as `value` ("0.2", "1000000", "-3.5").
 std::string format_axis_value(double value);
+
+// A point's value on `axis` as text: the word of an axis of strings, else
+// format_axis_value(value).
+std::string axis_value_text(const SweepAxis& axis, double value);
+
+// The axis name that `--passivity` adds or replaces.
+inline constexpr const char* kPassivityAxisName = "passivity";
+
+// `ffteleop sweep --passivity A,B,...`: replaces the values of the axis that
+// sets passivity.method (the only target it may have), or appends an axis
+// "passivity" that does; then expands the points again. Throws ConfigError
+// "--passivity: ..." for an empty list, a repeated name or a name that is not
+// a registered link layer (common/core/link/link_layers.hpp).
+void override_passivity_axis(Experiment& experiment, const std::vector<std::string>& methods,
+                             std::size_t max_points = 1'000'000);
+
+// The experiment file at `path` with the same change as
+// override_passivity_axis(), in protobuf text format (the file's comments are
+// not kept): what a sweep with --passivity keeps as OUT/experiment.pbtxt, so
+// that `ffteleop report OUT` sees the same points.
+std::string experiment_text_with_passivity(const std::string& path,
+                                           const std::vector<std::string>& methods);
 
 // "{name}" in `text` replaced by the axis values; throws ConfigError (source
 // `where`) for a placeholder that names no axis.

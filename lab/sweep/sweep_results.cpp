@@ -135,9 +135,11 @@ bool is_diverged(const Metrics& metrics, double divergence_speed_mps) {
 
 const std::vector<std::string>& sweep_metric_names() {
   static const std::vector<std::string> names = {
-      "rise_time_s",          "puncture_overshoot_mps",  "impact_force_n",
-      "collision_settling_s", "collision_settling_20_s", "control_tv_n",
-      "max_abs_fc_dot_nps",   "peak_contact_force_n",    "max_abs_velocity_mps"};
+      "rise_time_s",          "puncture_overshoot_mps",    "impact_force_n",
+      "collision_settling_s", "collision_settling_20_s",   "control_tv_n",
+      "max_abs_fc_dot_nps",   "peak_contact_force_n",      "max_abs_velocity_mps",
+      "force_error_rms_n",    "contact_force_error_rms_n", "max_abs_position_drift_m",
+      "dissipated_energy_j"};
   return names;
 }
 
@@ -149,7 +151,12 @@ std::vector<SweepTable::Cell> SweepTable::cells(const SweepPoint& p, const Sweep
   c.push_back({"digest", p.digest});
   c.push_back({"controller", p.controller});
   for (std::size_t i = 0; i < experiment_->axes.size(); ++i) {
-    c.push_back({experiment_->axes[i].name, p.axis_values[i]});
+    const SweepAxis& axis = experiment_->axes[i];
+    if (axis.is_text()) {
+      c.push_back({axis.name, axis_value_text(axis, p.axis_values[i])});
+    } else {
+      c.push_back({axis.name, p.axis_values[i]});
+    }
   }
   c.push_back({"diverged", o.diverged});
   const Metrics& m = o.metrics;
@@ -174,6 +181,12 @@ std::vector<SweepTable::Cell> SweepTable::cells(const SweepPoint& p, const Sweep
   add_number(c, "round_trip_p50_ms", o.round_trip_p50_ms);
   add_number(c, "safe_hold_s", o.safe_hold_s);
   add_number(c, "wall_time_s", o.wall_time_s);
+  // Transparency (docs/passivity.md, "Transparency"), appended so that the
+  // older columns keep their places.
+  add_number(c, "force_error_rms_n", m.force_error_rms_n);
+  add_number(c, "contact_force_error_rms_n", m.contact_force_error_rms_n);
+  add_number(c, "max_abs_position_drift_m", m.max_abs_position_drift_m);
+  add_number(c, "dissipated_energy_j", m.dissipated_energy_j);
   c.push_back({"forward", p.link ? p.link->forward.text : std::string()});
   c.push_back({"backward", p.link ? p.link->backward.text : std::string()});
   // Every scenario parameter, by the path --set and --print-config use.

@@ -4,7 +4,8 @@
 # a rerun skips finished points; a sweep interrupted by SIGINT or killed with
 # SIGKILL resumes to the same results; the figures and the report (also from
 # `ffteleop report DIR`) exist and are not empty; a bad file exits 2 with its
-# location. Usage: sweep_test.sh FFTELEOP
+# location; --passivity sweeps the link layers as an axis of strings.
+# Usage: sweep_test.sh FFTELEOP
 set -u
 FF=$1
 if ! /usr/bin/python3 -c 'import matplotlib, numpy, markdown' 2>/dev/null; then
@@ -148,6 +149,64 @@ check "bad file exits 2" [ $? -eq 2 ]
 check "bad file's message is located" \
   grep -q "^ffteleop sweep: $TMP/bad.pbtxt:5:1: controllers = \"tunning\"" "$TMP/bad.err"
 check "nothing written for a bad file" [ ! -e "$TMP/bad" ]
+
+# 6. --passivity adds an axis of strings: each row equals `ffteleop sim --passivity`;
+# the report is redrawn from the folder alone; a bad name exits 2, named.
+cat >"$TMP/layers.pbtxt" <<'EOF'
+name: "layers"
+controllers: "direct"
+scenario { simulation { duration_s: 20 } }
+axis {
+  name: "round_trip_delay_s"
+  set { field: "link.forward_delay_s" scale: 0.5 }
+  set { field: "link.backward_delay_s" scale: 0.5 }
+  values: [0.4]
+}
+EOF
+check "--help documents --passivity" sh -c "'$FF' sweep --help | grep -q -- '--passivity'"
+"$FF" sweep "$TMP/layers.pbtxt" --out "$TMP/p" --passivity none,tdpa,wave >/dev/null 2>"$TMP/p.err"
+check "--passivity sweep exits 0" [ $? -eq 0 ]
+for m in none tdpa wave; do
+  "$FF" sim --controller direct --json --passivity "$m" --set simulation.duration_s=20 \
+    --set link.forward_delay_s=0.2 --set link.backward_delay_s=0.2 \
+    | sed "s/^{/{\"_method\": \"$m\", /" >>"$TMP/psim.jsonl"
+done
+compare_layers() {
+  /usr/bin/python3 - "$TMP/p/results.csv" "$TMP/psim.jsonl" <<'EOF'
+import csv, json, math, sys
+rows = {r["passivity"]: r for r in csv.DictReader(open(sys.argv[1]))}
+sims = [json.loads(line) for line in open(sys.argv[2])]
+assert sorted(rows) == ["none", "tdpa", "wave"], sorted(rows)
+bad = 0
+for s in sims:
+    r = rows[s["_method"]]
+    assert r["passivity.method"] == s["_method"], r["passivity.method"]
+    for k in ("force_error_rms_n", "max_abs_position_drift_m", "dissipated_energy_j",
+              "max_abs_velocity_mps", "impact_force_n"):
+        got = float(r[k]) if r[k] != "" else None
+        v = s[k]
+        if (v is None) != (got is None) or (v is not None and not math.isclose(v, got, rel_tol=1e-9, abs_tol=1e-15)):
+            print(f"  {s['_method']}: {k} sweep {r[k]!r} sim {v!r}")
+            bad += 1
+# Without a layer direct force diverges at 0.4 s round trip; TDPA keeps it bounded.
+if rows["none"]["diverged"] != "true" or rows["tdpa"]["diverged"] != "false":
+    print("  expected none diverged, tdpa stable:", rows["none"]["diverged"], rows["tdpa"]["diverged"])
+    bad += 1
+sys.exit(1 if bad else 0)
+EOF
+}
+check "3 rows (none, tdpa, wave) whose metrics equal ffteleop sim --passivity's" compare_layers
+check "the report names the layers in its boundary table" \
+  grep -q "direct force (A) (passivity=tdpa)" "$TMP/p/report.md"
+rm -f "$TMP/p/report.md"
+"$FF" report "$TMP/p" >/dev/null 2>&1
+check "ffteleop report DIR of a --passivity sweep" grep -q "passivity=wave" "$TMP/p/report.md"
+"$FF" sweep "$TMP/layers.pbtxt" --out "$TMP/p" --passivity none,tdpa,wave --no-plot >/dev/null 2>"$TMP/p.err2"
+check "--passivity rerun skips all 3 points" grep -q "3 already done; running 0" "$TMP/p.err2"
+"$FF" sweep "$TMP/layers.pbtxt" --out "$TMP/pbad" --passivity none,tdpaa >/dev/null 2>"$TMP/pbad.err"
+check "--passivity with an unknown name exits 2" [ $? -eq 2 ]
+check "... naming it and the registered ones" \
+  grep -q "^ffteleop sweep: --passivity: unknown passivity method 'tdpaa' (registered: none, tdpa, wave)" "$TMP/pbad.err"
 
 [ $fail -eq 0 ] && echo "all sweep checks passed"
 exit $fail

@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "common/edge/config/scenario_io.hpp"
@@ -217,7 +219,29 @@ INSTANTIATE_TEST_SUITE_P(
                 ":1:1: axis d: no values and no range"},
         BadFile{"axis { name: \"d\" set { field: \"link.forward_delay_s\" } values: 1 "
                 "range { from: 0 to: 1 step: 1 } }",
-                ":1:1: axis d: give values or range, not both"},
+                ":1:1: axis d: give values, range or strings, only one of them"},
+        BadFile{"axis { name: \"p\" set { field: \"passivity.method\" }\n"
+                "  strings: [\"none\", \"tdpa2\"] }",
+                ":1:1: axis p strings = \"tdpa2\": passivity.method = \"tdpa2\": unknown passivity "
+                "method 'tdpa2' (registered: none, tdpa, wave)"},
+        // One `strings:` per word: the message points at the word itself (a
+        // [list] has one location for all its words: the axis's).
+        BadFile{"axis { name: \"p\" set { field: \"passivity.method\" }\n"
+                "  strings: \"none\"\n  strings: \"wav\" }",
+                ":3:3: axis p strings = \"wav\": passivity.method = \"wav\": unknown passivity "
+                "method 'wav' (registered: none, tdpa, wave)"},
+        BadFile{"axis { name: \"p\" set { field: \"passivity.method\" } strings: [\"tdpa\", "
+                "\"tdpa\"] }",
+                ":1:1: axis p strings = \"tdpa\": given twice"},
+        BadFile{"axis { name: \"p\" set { field: \"link.forward_delay_s\" } strings: \"tdpa\" }",
+                ":1:18: axis p set field = \"link.forward_delay_s\": not a text field (an axis of "
+                "strings sets text fields only)"},
+        BadFile{
+            "axis { name: \"p\" set { field: \"passivity.method\" scale: 2 } strings: \"tdpa\" }",
+            ":1:18: axis p set scale: an axis of strings takes no scale"},
+        BadFile{
+            "axis { name: \"p\" set { field: \"passivity.method\" } values: 1 strings: \"tdpa\" }",
+            ":1:1: axis p: give values, range or strings, only one of them"},
         BadFile{"axis { name: \"d\" set { field: \"link.forward_delay_s\" }\n"
                 "  range { from: 1 to: 0 step: 1 } }",
                 ":2:3: range to = 0: must be >= from (1)"},
@@ -243,6 +267,101 @@ INSTANTIATE_TEST_SUITE_P(
                 ":2:18: axis e set field = \"link.forward_delay_s\": already set by another axis "
                 "or target"},
         BadFile{"name: 3", ":1:7: Expected string, got: 3"}));
+
+constexpr const char* kPassivitySweep = R"(
+name: "layers"
+controllers: "direct"
+controllers: "tuning"
+scenario { simulation { duration_s: 5 } }
+axis {
+  name: "round_trip_delay_s"
+  set { field: "link.forward_delay_s" scale: 0.5 }
+  set { field: "link.backward_delay_s" scale: 0.5 }
+  values: [0.2, 0.6]
+}
+axis {
+  name: "passivity"
+  set { field: "passivity.method" }
+  strings: ["none", "tdpa", "wave"]
+}
+)";
+
+TEST_F(ExperimentFile, AnAxisOfStringsSetsATextFieldPerPoint) {
+  const Experiment e = load_experiment(write(kPassivitySweep));
+  ASSERT_EQ(e.axes.size(), 2U);
+  EXPECT_TRUE(e.axes[1].is_text());
+  EXPECT_EQ(e.axes[1].strings, (std::vector<std::string>{"none", "tdpa", "wave"}));
+  ASSERT_EQ(e.points.size(), 12U) << "2 delays x 3 methods x 2 controllers";
+  EXPECT_EQ(e.points[0].key, "direct|round_trip_delay_s=0.2|passivity=none");
+  EXPECT_EQ(e.points[3].key, "tuning|round_trip_delay_s=0.2|passivity=tdpa");
+  EXPECT_EQ(e.points[11].key, "tuning|round_trip_delay_s=0.6|passivity=wave");
+  const char* methods[] = {"none", "none", "tdpa", "tdpa", "wave", "wave"};
+  std::set<std::string> digests;
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(e.points[i].scenario.passivity.method, methods[i]) << i;
+    EXPECT_DOUBLE_EQ(e.points[i].scenario.link.forward_delay_s, 0.1);
+    EXPECT_EQ(axis_value_text(e.axes[1], e.points[i].axis_values[1]), methods[i]);
+  }
+  for (const SweepPoint& p : e.points) digests.insert(p.digest);
+  EXPECT_EQ(digests.size(), e.points.size()) << "every method has its own digest";
+  // The words reach the specs' placeholders too.
+  const Experiment spec = load_experiment(
+      write("axis { name: \"m\" strings: [\"10\", \"20\"] }\nforward: \"delay {m}ms\"", "s.pbtxt"));
+  ASSERT_TRUE(spec.points[0].link.has_value());
+  EXPECT_EQ(spec.points.back().link->forward.text, "delay 20ms");
+}
+
+TEST_F(ExperimentFile, PassivityFromTheCommandLineAddsOrReplacesTheAxis) {
+  // Added: the file has no passivity axis; it varies fastest.
+  Experiment added = load_experiment(write(kDelaySweep));
+  override_passivity_axis(added, {"tdpa", "wave"});
+  ASSERT_EQ(added.axes.size(), 2U);
+  EXPECT_EQ(added.axes[1].name, "passivity");
+  ASSERT_EQ(added.points.size(), 16U) << "4 delays x 2 methods x 2 controllers";
+  EXPECT_EQ(added.points[0].key, "direct|round_trip_delay_s=0|passivity=tdpa");
+  EXPECT_EQ(added.points[2].scenario.passivity.method, "wave");
+  EXPECT_NE(added.points[0].digest, added.points[2].digest);
+
+  // Replaced: the file's axis keeps its name and place, with the new words.
+  const std::string path = write(kPassivitySweep);
+  Experiment replaced = load_experiment(path);
+  override_passivity_axis(replaced, {"wave"});
+  ASSERT_EQ(replaced.axes.size(), 2U);
+  EXPECT_EQ(replaced.axes[1].strings, std::vector<std::string>{"wave"});
+  ASSERT_EQ(replaced.points.size(), 4U);
+  const Experiment from_file = load_experiment(path);
+  EXPECT_EQ(replaced.points[0].key, from_file.points[4].key);
+  EXPECT_EQ(replaced.points[0].digest, from_file.points[4].digest)
+      << "the same point, the same digest, however its axis was given";
+
+  // What the sweep keeps as OUT/experiment.pbtxt reads back as the same points.
+  const Experiment copy =
+      load_experiment(write(experiment_text_with_passivity(path, {"wave"}), "copy.pbtxt"));
+  ASSERT_EQ(copy.points.size(), replaced.points.size());
+  for (std::size_t i = 0; i < copy.points.size(); ++i) {
+    EXPECT_EQ(copy.points[i].digest, replaced.points[i].digest) << i;
+  }
+  const Experiment copy_added = load_experiment(
+      write(experiment_text_with_passivity(write(kDelaySweep, "d.pbtxt"), {"tdpa", "wave"}),
+            "copy2.pbtxt"));
+  ASSERT_EQ(copy_added.points.size(), added.points.size());
+  EXPECT_EQ(copy_added.points[5].digest, added.points[5].digest);
+
+  // Bad lists, named by the option.
+  auto error = [&](const std::vector<std::string>& methods) {
+    Experiment e = load_experiment(path);
+    try {
+      override_passivity_axis(e, methods);
+    } catch (const ConfigError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error({"none", "tdpaa"}),
+            "--passivity: unknown passivity method 'tdpaa' (registered: none, tdpa, wave)");
+  EXPECT_EQ(error({"tdpa", "tdpa"}), "--passivity: 'tdpa': given twice");
+  EXPECT_EQ(error({}), "--passivity: no method given (registered: none, tdpa, wave)");
+}
 
 TEST_F(ExperimentFile, MissingEmptyAndHugeFiles) {
   EXPECT_THROW(load_experiment((dir_ / "none.pbtxt").string()), ConfigError);
@@ -318,6 +437,62 @@ TEST_F(Store, RowsCarryEveryMetricAndParameterInBothFiles) {
   EXPECT_EQ(std::count(header.begin(), header.end(), ','),
             std::count(row.begin(), row.end(), ',') + 1)
       << "the row lacks only the index";
+}
+
+TEST_F(Store, TransparencyColumnsComeAfterTheOlderOnes) {
+  const SweepTable table(experiment_);
+  const std::string header = table.csv_header();
+  // The columns before them keep their places (older results.csv files and
+  // scripts read them by position and by name).
+  const std::string older =
+      ",diverged,rise_time_s,puncture_overshoot_mps,impact_force_n,collision_settling_s,"
+      "collision_settling_20_s,control_tv_n,max_abs_fc_dot_nps,peak_contact_force_n,"
+      "max_abs_velocity_mps,max_velocity_after_puncture_mps,max_abs_fc_n,final_measured_force_n,"
+      "puncture_time_s,contact_time_s,duration_s,finite,forward_delay_p50_ms,"
+      "backward_delay_p50_ms,round_trip_p50_ms,safe_hold_s,wall_time_s,force_error_rms_n,"
+      "contact_force_error_rms_n,max_abs_position_drift_m,dissipated_energy_j,forward,backward,";
+  EXPECT_NE(header.find(older), std::string::npos) << header.substr(0, 600);
+  SweepOutcome o = outcome(2.0);
+  o.metrics.force_error_rms_n = 0.0012;
+  o.metrics.max_abs_position_drift_m = 0.004;
+  o.metrics.dissipated_energy_j = 2.5e-6;
+  const std::string json = table.json_row(points_[0], o);
+  EXPECT_NE(json.find("\"force_error_rms_n\": 0.0012"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"contact_force_error_rms_n\": null"), std::string::npos);
+  EXPECT_NE(json.find("\"max_abs_position_drift_m\": 0.004"), std::string::npos);
+  EXPECT_NE(json.find("\"dissipated_energy_j\": 2.5e-06"), std::string::npos);
+  for (const char* name : {"force_error_rms_n", "contact_force_error_rms_n",
+                           "max_abs_position_drift_m", "dissipated_energy_j"}) {
+    EXPECT_NE(std::find(sweep_metric_names().begin(), sweep_metric_names().end(), name),
+              sweep_metric_names().end())
+        << name;
+  }
+}
+
+TEST_F(Store, AnAxisOfStringsIsATextColumnAndResumes) {
+  const Experiment e = load_experiment(write(kPassivitySweep, "p.pbtxt"));
+  const SweepTable table(e);
+  const std::string header = table.csv_header();
+  EXPECT_EQ(header.rfind("index,key,digest,controller,round_trip_delay_s,passivity,diverged,", 0),
+            0U);
+  const std::string row = table.csv_row(e.points[2], outcome(1.0));
+  EXPECT_EQ(row.rfind(e.points[2].key + "," + e.points[2].digest + ",direct,0.2,tdpa,false,", 0),
+            0U)
+      << row;
+  EXPECT_NE(table.json_row(e.points[2], outcome(1.0)).find("\"passivity\": \"tdpa\""),
+            std::string::npos);
+  const std::string out = (dir_ / "p-out").string();
+  {
+    SweepStore store(out, header, e.points);
+    for (std::size_t i = 0; i < 5; ++i) {
+      store.append(e.points[i], table.csv_row(e.points[i], outcome(1.0)),
+                   table.json_row(e.points[i], outcome(1.0)));
+    }
+  }
+  const SweepStore again(out, header, e.points);
+  EXPECT_EQ(again.rows_reused(), 5U);
+  EXPECT_TRUE(again.finished(e.points[4]));
+  EXPECT_FALSE(again.finished(e.points[5]));
 }
 
 TEST_F(Store, ARerunReusesFinishedPointsAndFinalizeOrdersThem) {
