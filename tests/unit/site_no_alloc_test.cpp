@@ -1,6 +1,7 @@
 // No heap allocation per tick at either end (common/core/site/): after a
 // warm-up, SlaveSite::tick/advance and MasterSite::tick/advance allocate
-// nothing on the calling thread, for every registered controller, through
+// nothing on the calling thread, for every registered controller and every
+// registered passivity layer, through
 // acceptance, refusals, a safe hold and the resume (counted with
 // tests/support/alloc_counter; no timing is asserted).
 #include <gtest/gtest.h>
@@ -76,22 +77,26 @@ TEST(SiteNoAllocTest, BothEndsTickWithoutAllocatingForEveryController) {
   if (!AllocationCounter::available()) {
     GTEST_SKIP() << "allocation hooks are off under a sanitizer (it owns malloc)";
   }
-  const Scenario scenario;
-  for (const std::string& name : controller_registry().names()) {
-    Loop loop(scenario, name);
-    std::int64_t k = 0;
-    for (; k < 200; ++k) loop.tick(k);
-    std::int64_t allocations = 0;
-    {
-      AllocationCounter counter;
-      for (; k < 2200; ++k) loop.tick(k);
-      allocations = counter.count();
+  for (const std::string& layer : link_layers().names()) {
+    Scenario scenario;
+    scenario.passivity.method = layer;
+    for (const std::string& name : controller_registry().names()) {
+      SCOPED_TRACE(name + " with passivity " + layer);
+      Loop loop(scenario, name);
+      std::int64_t k = 0;
+      for (; k < 200; ++k) loop.tick(k);
+      std::int64_t allocations = 0;
+      {
+        AllocationCounter counter;
+        for (; k < 2200; ++k) loop.tick(k);
+        allocations = counter.count();
+      }
+      EXPECT_EQ(allocations, 0) << name;
+      // The counted ticks went through a hold and back.
+      EXPECT_GT(loop.slave.validator().rejected(RejectReason::kOldOrDuplicateSeq), 0u) << name;
+      EXPECT_EQ(loop.slave_events.holds, 1) << name;
+      EXPECT_EQ(loop.slave.last().state.status, SlaveStatus::kActive) << name;
     }
-    EXPECT_EQ(allocations, 0) << name;
-    // The counted ticks went through a hold and back.
-    EXPECT_GT(loop.slave.validator().rejected(RejectReason::kOldOrDuplicateSeq), 0u) << name;
-    EXPECT_EQ(loop.slave_events.holds, 1) << name;
-    EXPECT_EQ(loop.slave.last().state.status, SlaveStatus::kActive) << name;
   }
 }
 
