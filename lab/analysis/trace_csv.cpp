@@ -1,5 +1,6 @@
 #include "lab/analysis/trace_csv.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -13,7 +14,7 @@ std::string TraceCsvWriter::header(const std::vector<std::string>& diagnostic_na
       "xddot_mps2,fc_dot_nps,fd_dot_nps,fd_ddot_nps2,fh_dot_nps,fh_ddot_nps2,"
       "command_seq,phase";
   for (const std::string& name : diagnostic_names) h += "," + name;
-  return h + ",fh_sent_n";
+  return h + ",fh_sent_n,xdot_shown_mps,hand_x_m,master_w_j,slave_w_j,dissipated_j";
 }
 
 TraceCsvWriter::TraceCsvWriter(const std::string& path) : path_(path), out_(path) {
@@ -61,7 +62,14 @@ void TraceCsvWriter::on_row(const TraceRow& r) {
       n += std::snprintf(line + n, sizeof line - n, ",");
     }
   }
-  n += std::snprintf(line + n, sizeof line - n, ",%.9g\n", r.operator_output.force_n);
+  n += std::snprintf(line + n, sizeof line - n, ",%.9g", r.operator_output.force_n);
+  // The passivity layer's view (docs/passivity.md): empty where not known.
+  for (const double v : {r.displayed_velocity_mps, r.hand_position_m, r.master_observed_j,
+                         r.slave_observed_j, r.dissipated_j}) {
+    n += std::isnan(v) ? std::snprintf(line + n, sizeof line - n, ",")
+                       : std::snprintf(line + n, sizeof line - n, ",%.9g", v);
+  }
+  n += std::snprintf(line + n, sizeof line - n, "\n");
   out_.write(line, n);
 }
 

@@ -204,13 +204,16 @@ SimulationResult Simulator::run(TraceObserver* observer) {
     // output the site no longer reports, so the run is marked diverged.
     const SlaveOutput& out = s.fault ? s.raw_output : s.output;
     const double t_s = static_cast<double>(now_ns) * 1e-9;
-    const double dissipated_j =
-        master.port().energy().dissipated_j + slave.port().energy().dissipated_j;
+    const PortEnergy master_energy = master.port().energy();
+    const PortEnergy slave_energy = slave.port().energy();
+    const double dissipated_j = master_energy.dissipated_j + slave_energy.dissipated_j;
     metrics.add({t_s, out.position_m, out.velocity_mps, out.measured_force_n, out.control_force_n,
                  out.control_force_dot_nps, out.desired.force_n,
                  m.displayed_position_m - m.seen.position_m, dissipated_j});
     if (observer != nullptr) {
-      observer->on_row({t_s, out, s.applied, m.op, s.diagnostics});
+      observer->on_row({t_s, out, s.applied, m.op, s.diagnostics, m.displayed.velocity_mps,
+                        m.displayed_position_m, master_energy.observed_j, slave_energy.observed_j,
+                        dissipated_j});
     }
     if (s.fault) break;     // diverged: nothing after it is meaningful
     if (k == steps) break;  // the last row is recorded, not integrated past

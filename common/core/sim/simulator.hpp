@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -37,6 +38,13 @@ struct TraceRow {
   OperatorOutput operator_output;  // as produced on the master at t
   // The controller's declared diagnostics (on_start()'s specs), valid during on_row().
   std::span<const double> diagnostics;
+  // The passivity layer (docs/passivity.md); NaN where not known (a
+  // recording that does not hold them).
+  double displayed_velocity_mps = std::numeric_limits<double>::quiet_NaN();  // ẋ_m
+  double hand_position_m = std::numeric_limits<double>::quiet_NaN();         // x_m = ∫ẋ_m
+  double master_observed_j = std::numeric_limits<double>::quiet_NaN();       // W at the master
+  double slave_observed_j = std::numeric_limits<double>::quiet_NaN();        // W at the slave
+  double dissipated_j = std::numeric_limits<double>::quiet_NaN();            // both ports
 };
 
 class TraceObserver {
