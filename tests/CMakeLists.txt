@@ -42,6 +42,8 @@ add_test(NAME plot_figures_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/plot_f
 set_tests_properties(plot_figures_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 add_test(NAME report_scripts_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/report_scripts_smoke.sh)
 set_tests_properties(report_scripts_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+add_test(NAME plot_passivity_study_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/plot_passivity_study_smoke.sh)
+set_tests_properties(plot_passivity_study_smoke PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 add_test(NAME sim_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_report_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sim_report PROPERTIES LABELS integration TIMEOUT 300)
 
