@@ -44,6 +44,16 @@ struct PortEnergy {
   double correction = 0.0;    // this tick's correction (N at the slave, m/s at the master)
 };
 
+// Counts one tick's power into the channel at a port (P·dt into in_j when
+// P ≥ 0, into out_j when P < 0).
+inline void count_port_power(PortEnergy& energy, double power_into_channel_w, double dt_s) {
+  if (power_into_channel_w >= 0.0) {
+    energy.in_j += power_into_channel_w * dt_s;
+  } else {
+    energy.out_j -= power_into_channel_w * dt_s;
+  }
+}
+
 // Master end: between the master (operator, master controller) and the channel.
 class MasterPort {
  public:

@@ -15,29 +15,28 @@ void TdpaMasterPort::after_receive(SlaveState& state, const PortTime&) {
   peer_.receive(state.stream_id, state.energy_in_j, energy_.out_j);
 }
 
+double tdpa_correct(double output, double outflow_j, double budget_j, double cap,
+                    PortEnergy& energy) {
+  const double burn_j = tdpa_energy_to_burn(budget_j, outflow_j);
+  if (burn_j <= 0.0) return 0.0;
+  // Slave: F −= α·ẋ with α = r/(dt·ẋ²); master: ẋ_m += β·Fh with
+  // β = r/(dt·Fh²). Both are the output scaled by (1 − r/outflow).
+  const double change = std::clamp(-output * (burn_j / outflow_j), -cap, cap);
+  energy.dissipated_j += outflow_j * (-change / output);
+  return change;
+}
+
 void TdpaMasterPort::display(OperatorPerception& seen, double effort_n, const PortTime& time) {
   const double dt = time.dt_s;
   double& flow = seen.velocity_mps;
   energy_.correction = 0.0;
-  const double power_w = effort_n * flow;  // into the channel
-  if (power_w < 0.0 && std::abs(effort_n) > p_.min_effort_n) {
-    const double burn_j = tdpa_energy_to_burn(peer_.budget_j(energy_.out_j), -power_w * dt);
-    if (burn_j > 0.0) {
-      // v_m += β·Fh with β = r/(dt·Fh²): the outflow drops by exactly r.
-      double correction = burn_j / (dt * effort_n);
-      const double cap = p_.max_flow_correction_mps;
-      correction = std::clamp(correction, -cap, cap);
-      flow += correction;
-      energy_.correction = correction;
-      energy_.dissipated_j += correction * effort_n * dt;
-    }
+  const double outflow_j = -effort_n * flow * dt;  // to the operator
+  if (outflow_j > 0.0 && std::abs(effort_n) > p_.min_effort_n) {
+    energy_.correction = tdpa_correct(flow, outflow_j, peer_.budget_j(energy_.out_j),
+                                      p_.max_flow_correction_mps, energy_);
+    flow += energy_.correction;
   }
-  const double corrected_w = effort_n * flow;
-  if (corrected_w >= 0.0) {
-    energy_.in_j += corrected_w * dt;
-  } else {
-    energy_.out_j -= corrected_w * dt;
-  }
+  count_port_power(energy_, effort_n * flow, dt);
   energy_.observed_j = peer_.budget_j(energy_.out_j);
 }
 
@@ -53,25 +52,13 @@ void TdpaSlavePort::deliver(ForceCommand& command, const SlaveFlow& flow, const 
   const double dt = time.dt_s;
   const double v = flow.velocity_mps;
   energy_.correction = 0.0;
-  const double out_w = command.force_n * v;  // out of the channel, into the slave
-  if (out_w > 0.0 && std::abs(v) > p_.min_flow_mps) {
-    const double burn_j = tdpa_energy_to_burn(peer_.budget_j(energy_.out_j), out_w * dt);
-    if (burn_j > 0.0) {
-      // F −= α·ẋ with α = r/(dt·ẋ²): the outflow drops by exactly r.
-      double correction = -burn_j / (dt * v);
-      const double cap = p_.max_effort_correction_n;
-      correction = std::clamp(correction, -cap, cap);
-      command.force_n += correction;
-      energy_.correction = correction;
-      energy_.dissipated_j -= correction * v * dt;
-    }
+  const double outflow_j = command.force_n * v * dt;  // into the slave
+  if (outflow_j > 0.0 && std::abs(v) > p_.min_flow_mps) {
+    energy_.correction = tdpa_correct(command.force_n, outflow_j, peer_.budget_j(energy_.out_j),
+                                      p_.max_effort_correction_n, energy_);
+    command.force_n += energy_.correction;
   }
-  const double corrected_w = command.force_n * v;
-  if (corrected_w >= 0.0) {
-    energy_.out_j += corrected_w * dt;
-  } else {
-    energy_.in_j -= corrected_w * dt;
-  }
+  count_port_power(energy_, -command.force_n * v, dt);
   energy_.observed_j = peer_.budget_j(energy_.out_j);
 }
 

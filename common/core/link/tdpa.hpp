@@ -31,6 +31,14 @@ namespace ffteleop {
 // as offered. Returns r in [0, output_j].
 double tdpa_energy_to_burn(double budget_j, double output_j);
 
+// One port's passivity controller acting on its output variable (the
+// effort at the slave, the flow at the master): the output is `output`, its
+// outflow this tick `outflow_j` > 0 (linear in the output, so scaling the
+// output by (1 − r/outflow_j) takes out exactly r), `cap` bounds |change|.
+// Returns the change to add, and counts the energy burnt into `energy`.
+double tdpa_correct(double output, double outflow_j, double budget_j, double cap,
+                    PortEnergy& energy);
+
 class TdpaMasterPort final : public MasterPort {
  public:
   explicit TdpaMasterPort(const TdpaParams& params) : p_(params) {}

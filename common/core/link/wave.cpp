@@ -56,12 +56,7 @@ void WaveMasterPort::display(OperatorPerception& seen, double effort_n, const Po
   sent_wave_ = (effort_n + b * flow) / sqrt_2b_;  // = √(2/b)·Fh − v
   sent_energy_j_ += 0.5 * sent_wave_ * sent_wave_ * time.dt_s;
   // Power into the channel at this port, ½(u² − v²) = Fh·ẋ_m.
-  const double power_w = effort_n * flow;
-  if (power_w >= 0.0) {
-    energy_.in_j += power_w * time.dt_s;
-  } else {
-    energy_.out_j -= power_w * time.dt_s;
-  }
+  count_port_power(energy_, effort_n * flow, time.dt_s);
   energy_.dissipated_j = returning_.guarded_j();
   energy_.observed_j = returning_.received_energy_j() - returning_.output_energy_j();
 }
@@ -94,12 +89,7 @@ void WaveSlavePort::deliver(ForceCommand& command, const SlaveFlow& flow, const 
   const double b = p_.impedance_n_s_per_m;
   sent_wave_ = (command.force_n - b * flow.velocity_mps) / sqrt_2b_;
   sent_energy_j_ += 0.5 * sent_wave_ * sent_wave_ * time.dt_s;
-  const double out_w = command.force_n * flow.velocity_mps;
-  if (out_w >= 0.0) {
-    energy_.out_j += out_w * time.dt_s;
-  } else {
-    energy_.in_j -= out_w * time.dt_s;
-  }
+  count_port_power(energy_, -command.force_n * flow.velocity_mps, time.dt_s);
   energy_.dissipated_j = forward_.guarded_j();
   energy_.observed_j = forward_.received_energy_j() - forward_.output_energy_j();
 }
