@@ -179,7 +179,8 @@ TEST_P(LivePassivityTest, PaperScenarioThroughNetemMatchesTheOfflineSimulator) {
   // releases two within one slave period and the KEEP_LAST 1 reader keeps the
   // newer), the next the energy of two, and the correction flips. A measured
   // run: TV 0.330 N live vs 0.053 N offline, 0.296 N of it the sum of the
-  // correction's changes; offline with 'delay 100ms 200us' each way, 1.50 N.
+  // correction's changes (five runs: 0.081 to 0.713 N); offline with
+  // 'delay 100ms 200us' each way, 1.50 N.
   // The tuning controller's own filtering keeps its TV within the tolerance.
   const bool tdpa_direct =
       std::string(c.passivity) == "tdpa" && std::string(c.controller) == "direct";
