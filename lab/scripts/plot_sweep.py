@@ -260,7 +260,7 @@ def markdown_tables(rows, axes, controllers, divergence_speed):
         cells = [axis_text(a, r["_" + a]) for a in axes] + [r["controller"],
                                                   "**yes**" if r["_diverged"] else "no"]
         for m in TABLE_METRICS:
-            v = number(r[m]) * METRICS[m][1]
+            v = number(r.get(m, "")) * METRICS[m][1]
             cells.append(f"{v:.4g}" if math.isfinite(v) else "")
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
@@ -356,7 +356,8 @@ def main(argv=None):
         if not args.no_figures:
             for axis in args.axis:
                 others = [a for a in args.axis if a != axis]
-                for metric in METRICS:
+                # Results written before a metric existed lack its column.
+                for metric in (m for m in METRICS if m in rows[0]):
                     plot_metric(rows, axis, others, metric, controllers, args.out, args.title,
                                 written)
                 plot_stability(rows, axis, others, controllers, args.out, args.title, written)
