@@ -50,6 +50,11 @@ CONTEST = ("force_error_rms_n", "max_abs_position_drift_m", "rise_time_s", "impa
            "max_abs_velocity_mps")
 
 
+def md_cell(text):
+    """`text` inside a markdown table cell (a '|' would end the cell)."""
+    return text.replace("|", "\\|")
+
+
 def number(text):
     try:
         return float(text) if text != "" else math.nan
@@ -125,7 +130,8 @@ def at(rows, controller, method, rtt):
 def transparency_md(rows, controllers, rtt):
     cols = list(TRANSPARENCY)
     out = [f"| controller | layer | stable | "
-           + " | ".join(f"{TRANSPARENCY[k][0]} [{TRANSPARENCY[k][2]}]" for k in cols) + " |",
+           + " | ".join(md_cell(f"{TRANSPARENCY[k][0]} [{TRANSPARENCY[k][2]}]") for k in cols)
+           + " |",
            "|---|---|---|" + "---|" * len(cols)]
     for c in controllers:
         for m in METHODS:
@@ -148,7 +154,7 @@ def best_layer_md(rows, controllers):
     for c in controllers:
         out += [f"**{pf.display_name(c)}**", "",
                 "| round trip [s] | stable layers | "
-                + " | ".join(TRANSPARENCY[k][0] for k in CONTEST) + " |",
+                + " | ".join(md_cell(TRANSPARENCY[k][0]) for k in CONTEST) + " |",
                 "|---|---|" + "---|" * len(CONTEST)]
         wins = {m: 0 for m in METHODS}
         for t in rtts:
@@ -183,7 +189,7 @@ def impairment_md(rows, axis, unit, group=None):
             groups.append(r[group])
     values = sorted({number(r[axis]) for r in rows})
     out = [f"{axis}: {', '.join(g(v) for v in values)} {unit} each way. Each cell: stable runs "
-           "of the controller and layer, the largest max |velocity| among them [mm/s], the values "
+           "of the controller and layer, the largest max \\|velocity\\| among them [mm/s], the values "
            "at which it diverged, and those at which the slave never moved.", "",
            "| round trip | " + (f"{group} | " if group else "") + "controller | "
            + " | ".join(f"`{m}`" for m in METHODS) + " |",

@@ -129,6 +129,11 @@ def combinations(rows, others):
     return combos
 
 
+def md_cell(text):
+    """`text` inside a markdown table cell (a '|' would end the cell)."""
+    return text.replace("|", "\\|")
+
+
 def fmt(value):
     return value if isinstance(value, str) else f"{value:g}"
 
@@ -254,7 +259,7 @@ def markdown_tables(rows, axes, controllers, divergence_speed):
     out += ["## Metrics of every point", "",
             "Units as in the paper: mm/s, mN, s; position drift mm, energy µJ. An empty cell: "
             "the metric does not apply (no puncture, no contact, never settled).", ""]
-    header = [*axes, "controller", "diverged", *(METRICS[m][0] for m in TABLE_METRICS)]
+    header = [*axes, "controller", "diverged", *(md_cell(METRICS[m][0]) for m in TABLE_METRICS)]
     out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in rows:
         cells = [axis_text(a, r["_" + a]) for a in axes] + [r["controller"],
@@ -286,7 +291,7 @@ def best_tables(rows, axes, controllers):
         if held:
             out += ["**" + ", ".join(f"{a}={axis_text(a, v)}" for a, v in zip(held, held_combo))
                     + "**", ""]
-        header = [axis] + [METRICS[m][0] for m in metrics]
+        header = [axis] + [md_cell(METRICS[m][0]) for m in metrics]
         out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         for value in sorted({r["_" + axis] for r in rows}):
             here = [r for r in rows if r["_" + axis] == value
