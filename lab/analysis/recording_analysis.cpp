@@ -146,9 +146,7 @@ Scenario recording_scenario(const Recording& recording) {
 }
 
 std::vector<TraceRow> slave_trace(const Recording& slave, const Recording* master,
-                                  const TimeOrigin& origin, double duration_s,
-                                  std::vector<double>* dissipated_j) {
-  if (dissipated_j != nullptr) dissipated_j->clear();
+                                  const TimeOrigin& origin, double duration_s) {
   const std::int64_t end_ns = seconds_to_ns(duration_s);
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const OperatorOutput unknown{kNaN, kNaN, kNaN, OperatorPhase::kMove};
@@ -168,22 +166,22 @@ std::vector<TraceRow> slave_trace(const Recording& slave, const Recording* maste
       }
     }
     // The same double the simulator computes for t (integer ns times 1e-9).
-    rows.push_back(
-        {static_cast<double>(t_ns) * 1e-9, step.out, step.applied, *sent, step.diagnostics.view()});
-    if (dissipated_j != nullptr) dissipated_j->push_back(step.port_energy.dissipated_j);
+    TraceRow row{static_cast<double>(t_ns) * 1e-9, step.out, step.applied, *sent,
+                 step.diagnostics.view()};
+    row.slave_observed_j = step.port_energy.observed_j;
+    row.dissipated_j = step.port_energy.dissipated_j;
+    rows.push_back(row);
   }
   return rows;
 }
 
-Metrics trace_metrics(const std::vector<TraceRow>& rows, const Scenario& scenario,
-                      std::span<const double> dissipated_j) {
+Metrics trace_metrics(const std::vector<TraceRow>& rows, const Scenario& scenario) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   MetricsAccumulator metrics(MetricsConfig::from_scenario(scenario));
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const TraceRow& r = rows[i];
+  for (const TraceRow& r : rows) {
     metrics.add({r.t_s, r.slave.position_m, r.slave.velocity_mps, r.slave.measured_force_n,
                  r.slave.control_force_n, r.slave.control_force_dot_nps, r.slave.desired.force_n,
-                 kNaN, i < dissipated_j.size() ? dissipated_j[i] : 0.0});
+                 kNaN, r.dissipated_j});
   }
   return metrics.result();
 }
@@ -411,13 +409,12 @@ RunAnalysis analyze_run(const RunRecordings& run) {
   a.forward_delay = delay_stats(forward_delays_ms(slave));
   a.slave_side = summarize_side(slave);
   if (a.origin) {
-    a.trace = slave_trace(slave, run.master, *a.origin, a.scenario->simulation.duration_s,
-                          &a.trace_dissipated_j);
+    a.trace = slave_trace(slave, run.master, *a.origin, a.scenario->simulation.duration_s);
     add_status_times(*a.slave_side, slave, *a.origin, a.scenario->simulation.duration_s);
   } else {
     a.warnings.push_back(slave.path + ": received no command, so there is no t = 0: no trajectory");
   }
-  a.metrics = trace_metrics(a.trace, *a.scenario, a.trace_dissipated_j);
+  a.metrics = trace_metrics(a.trace, *a.scenario);
   if (a.slave_side->dropped > 0) {
     a.warnings.push_back(slave.path + ": its writer dropped " +
                          std::to_string(a.slave_side->dropped) + " entries (ring full)");

@@ -45,21 +45,20 @@ Scenario recording_scenario(const Recording& recording);
 // The slave's trajectory as the simulator's trace rows: its SlaveStep records
 // with t = stamp − origin in [0, duration_s]. operator_output is what the
 // master sent at that instant (its newest CommandSent stamped at or before
-// the step); NaN without a master recording. With `dissipated_j`, one value
-// per row too: the energy the slave's passivity controller had burnt by that
-// step (SlaveStepEntry::port_energy; docs/passivity.md).
+// the step); NaN without a master recording. Of the passivity layer's view,
+// the slave port's W and the energy its controller had burnt by that step
+// (SlaveStepEntry::port_energy; docs/passivity.md); the master's side (the
+// displayed flow, the hand, its W) is not recorded and stays NaN.
 std::vector<TraceRow> slave_trace(const Recording& slave, const Recording* master,
-                                  const TimeOrigin& origin, double duration_s,
-                                  std::vector<double>* dissipated_j = nullptr);
+                                  const TimeOrigin& origin, double duration_s);
 
 // docs/model.md §8 metrics of a trajectory, by MetricsAccumulator exactly as the
 // offline simulator feeds it: Fd from each row's slave output (what the state
-// carries), the dissipated energy from `dissipated_j` (one per row; empty: 0).
+// carries), the dissipated energy from each row's dissipated_j (NaN: 0).
 // The master records no per-tick port energy or displayed position, so the
 // master's share of the dissipated energy is not counted and the position
 // drift is unknown (NaN: max_abs_position_drift_m absent).
-Metrics trace_metrics(const std::vector<TraceRow>& rows, const Scenario& scenario,
-                      std::span<const double> dissipated_j = {});
+Metrics trace_metrics(const std::vector<TraceRow>& rows, const Scenario& scenario);
 
 struct DelayStats {
   std::size_t count = 0;
@@ -153,7 +152,6 @@ struct RunAnalysis {
   // The slave's trajectory; each row's diagnostics point into the slave
   // Recording, which must outlive the rows.
   std::vector<TraceRow> trace;
-  std::vector<double> trace_dissipated_j;     // per row: the slave port's dissipated energy
   std::vector<std::string> diagnostic_names;  // of the rows' diagnostics (the slave's header)
   std::optional<Metrics> metrics;             // runs with a slave
   std::optional<DelayStats> forward_delay, backward_delay, round_trip;

@@ -130,19 +130,21 @@ TEST(PassivityRecording, RecordsWithoutTheFieldsReadAsZero) {
 // no position drift (the master records none).
 TEST(PassivityRecording, TraceMetricsTakeFdAndTheRecordedDissipatedEnergy) {
   std::vector<TraceRow> rows(3);
-  std::vector<double> dissipated;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     rows[i].t_s = 0.001 * static_cast<double>(i);
     rows[i].slave.measured_force_n = 0.003;
     rows[i].slave.desired.force_n = 0.001;  // error 2 mN on every row
-    dissipated.push_back(1e-6 * static_cast<double>(i));
   }
   const Scenario scenario = preset_scenario("paper");
-  const Metrics m = trace_metrics(rows, scenario, dissipated);
+  // Rows without the port's energy (NaN): nothing dissipated.
+  EXPECT_EQ(trace_metrics(rows, scenario).dissipated_energy_j, 0.0);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].dissipated_j = 1e-6 * static_cast<double>(i);
+  }
+  const Metrics m = trace_metrics(rows, scenario);
   EXPECT_NEAR(m.force_error_rms_n, 0.002, 1e-12);
   EXPECT_EQ(m.dissipated_energy_j, 2e-6);
   EXPECT_FALSE(m.max_abs_position_drift_m);
-  EXPECT_EQ(trace_metrics(rows, scenario).dissipated_energy_j, 0.0);
 }
 
 }  // namespace

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -467,6 +469,33 @@ class CollectRows final : public TraceObserver {
 // The offline simulator's run of the paper scenario replayed as a live run's
 // recordings (stamps shifted to kT0): the report must give the simulator's
 // metrics and its trace CSV byte for byte.
+// `csv` without the named columns (found by the header).
+std::string without_columns(const std::string& csv, const std::vector<std::string>& names) {
+  std::istringstream lines(csv);
+  std::string out;
+  std::vector<bool> keep;
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos;
+         start = comma + 1) {
+      cells.push_back(line.substr(start, comma - start));
+    }
+    cells.push_back(line.substr(start));
+    if (keep.empty()) {
+      for (const std::string& cell : cells) {
+        keep.push_back(std::find(names.begin(), names.end(), cell) == names.end());
+      }
+    }
+    std::string kept;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (i >= keep.size() || keep[i]) kept += (kept.empty() ? "" : ",") + cells[i];
+    }
+    out += kept + "\n";
+  }
+  return out;
+}
+
 TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   const Scenario scenario = preset_scenario("paper");
   const std::string kind = "tuning";  // declares diagnostics, which must survive the recording
@@ -526,10 +555,17 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   const std::string stdout_text = testing::internal::GetCapturedStdout();
   ASSERT_EQ(status, 0);
 
-  const std::string expected_json = metrics_to_json(kind, scenario.name, sim.metrics) + "\n";
+  // The master records no per-tick displayed flow: the position drift and
+  // the trace's master-side passivity columns are unknown from recordings
+  // (docs/passivity.md, "Transparency metrics"); everything else is equal.
+  Metrics expected = sim.metrics;
+  expected.max_abs_position_drift_m.reset();
+  const std::string expected_json = metrics_to_json(kind, scenario.name, expected) + "\n";
   EXPECT_EQ(stdout_text, expected_json);
   EXPECT_EQ(read_text(out / "metrics.jsonl"), expected_json);
-  EXPECT_EQ(read_text(out / "trace-tuning.csv"), read_text(dir_ / "sim.csv"));
+  const std::vector<std::string> master_side = {"xdot_shown_mps", "hand_x_m", "master_w_j"};
+  EXPECT_EQ(without_columns(read_text(out / "trace-tuning.csv"), master_side),
+            without_columns(read_text(dir_ / "sim.csv"), master_side));
 
   // The analysis on its own, against MetricsAccumulator fed directly.
   const Recording slave = read_recording(slave_path);
@@ -538,7 +574,8 @@ TEST_F(Report, ARecordedRunGivesTheSimulatorsTraceAndMetrics) {
   MetricsAccumulator direct(MetricsConfig::from_scenario(scenario));
   for (const TraceRow& row : collected.rows) {
     direct.add({row.t_s, row.slave.position_m, row.slave.velocity_mps, row.slave.measured_force_n,
-                row.slave.control_force_n, row.slave.control_force_dot_nps});
+                row.slave.control_force_n, row.slave.control_force_dot_nps,
+                row.slave.desired.force_n, std::numeric_limits<double>::quiet_NaN(), 0.0});
   }
   EXPECT_EQ(metrics_to_json(kind, scenario.name, *a.metrics),
             metrics_to_json(kind, scenario.name, direct.result()));
