@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <ostream>
@@ -22,6 +23,9 @@
 #include "common/edge/record/recording_reader.hpp"
 #include "lab/analysis/recording_analysis.hpp"
 #include "lab/live/link_impairments.hpp"
+#include "netem/engine/netem_links.hpp"
+#include "netem/engine/schedule.hpp"
+#include "netem/engine/trace_replay.hpp"
 #include "tests/dds/test_domain.hpp"
 #include "tests/integration/live_fixture.hpp"
 #include "tests/support/child_process.hpp"
@@ -143,6 +147,57 @@ std::size_t energy_decreases(std::vector<const Sample*> samples, double& last) {
   return decreases;
 }
 
+// The link the live run actually had, as netem trace files (netem/README.md,
+// "Trace files"): for every sample sent, in order, its delay from the
+// sender's stamp to the tick that took it, or lost if the receiver never
+// took it (KEEP_LAST 1 keeps the newer of two released within one period).
+// Replayed offline, each end receives on the same ticks as live, so a layer
+// whose output follows the arrivals (TDPA's budget-limited ticks,
+// docs/passivity.md) is compared with an offline run of the same arrivals.
+template <typename Sent, typename Received>
+std::string arrival_trace(const std::vector<Sent>& sent, const std::vector<Received>& received,
+                          auto sample_of, std::size_t& taken) {
+  std::map<std::uint64_t, std::int64_t> reception_by_seq;
+  for (const Received& r : received) {
+    reception_by_seq.emplace(sample_of(r).seq, r.reception_stamp_ns);
+  }
+  std::string csv = "delay_ns,lost\n";
+  taken = 0;
+  for (const Sent& e : sent) {
+    const auto it = reception_by_seq.find(sample_of(e).seq);
+    if (it == reception_by_seq.end()) {
+      csv += ",1\n";
+      continue;
+    }
+    csv += std::to_string(std::max<std::int64_t>(0, it->second - sample_of(e).stamp_ns)) + ",0\n";
+    ++taken;
+  }
+  return csv;
+}
+
+SimulationLinks replayed_links(const Recording& master, const Recording& slave,
+                               const std::string& dir) {
+  std::size_t commands_taken = 0;
+  std::size_t states_taken = 0;
+  const std::string forward = arrival_trace(
+      master.commands_sent, slave.commands_received,
+      [](const auto& e) -> const ForceCommand& { return e.command; }, commands_taken);
+  const std::string backward = arrival_trace(
+      slave.states_sent, master.states_received,
+      [](const auto& e) -> const SlaveState& { return e.state; }, states_taken);
+  // The seqs matched (a wrong key would find none); samples sent before the
+  // other end was up or after it stopped are lost in the trace as they were live.
+  EXPECT_GT(commands_taken, master.commands_sent.size() / 2);
+  EXPECT_GT(states_taken, slave.states_sent.size() / 2);
+  std::ofstream(dir + "/forward-trace.csv") << forward;
+  std::ofstream(dir + "/backward-trace.csv") << backward;
+  netem::Schedule f = netem::parse_impairment("trace " + dir + "/forward-trace.csv");
+  netem::Schedule b = netem::parse_impairment("trace " + dir + "/backward-trace.csv");
+  netem::load_traces(f);
+  netem::load_traces(b);
+  return netem::netem_links(f, b);
+}
+
 TEST_P(LivePassivityTest, PaperScenarioThroughNetemMatchesTheOfflineSimulator) {
   const Case c = GetParam();
   Scenario scenario = scenario_;
@@ -163,7 +218,11 @@ TEST_P(LivePassivityTest, PaperScenarioThroughNetemMatchesTheOfflineSimulator) {
   // The metrics, with live_netem_test.cpp's tolerances (see there why each).
   ASSERT_TRUE(r.analysis.metrics.has_value());
   const Metrics& live = *r.analysis.metrics;
+  // Offline on the arrivals the live run had (replayed_links); and, for the
+  // report, on the nominal link.
   const Metrics offline =
+      Simulator(scenario, c.controller, replayed_links(master, slave, path("."))).run().metrics;
+  const Metrics nominal =
       Simulator(scenario, c.controller, offline_links(scenario, link)).run().metrics;
   expect_near("rise_time_s", live.rise_time_s, offline.rise_time_s, 0.10);
   expect_near("puncture_overshoot_mps", live.puncture_overshoot_mps, offline.puncture_overshoot_mps,
@@ -171,22 +230,17 @@ TEST_P(LivePassivityTest, PaperScenarioThroughNetemMatchesTheOfflineSimulator) {
   expect_near("impact_force_n", live.impact_force_n, offline.impact_force_n, 0.10);
   expect_near("peak_contact_force_n", live.peak_contact_force_n, offline.peak_contact_force_n,
               0.05);
-  // Not compared for TDPA with the direct controller, where live and offline
-  // lockstep differ by design, not by timing noise: on the ticks where the
-  // slave's TDPA controller is budget-limited (12 % of them), the force it
-  // lets through is the energy heard this tick. Offline, exactly one command
-  // arrives per tick; live, a tick now and then gets none (3.6 %: netem
-  // releases two within one slave period and the KEEP_LAST 1 reader keeps the
-  // newer), the next the energy of two, and the correction flips. A measured
-  // run: TV 0.330 N live vs 0.053 N offline, 0.296 N of it the sum of the
-  // correction's changes (five runs: 0.081 to 0.713 N); offline with
-  // 'delay 100ms 200us' each way, 1.50 N.
-  // The tuning controller's own filtering keeps its TV within the tolerance.
-  const bool tdpa_direct =
-      std::string(c.passivity) == "tdpa" && std::string(c.controller) == "direct";
-  if (!tdpa_direct) {
-    expect_near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.25);
-  }
+  // TDPA's budget-limited ticks let through the energy heard that tick, so
+  // its control force follows the arrivals: live a tick now and then gets no
+  // command (netem released two within one slave period) and the next the
+  // energy of two. On the nominal lockstep link the TV of TDPA with direct
+  // force was 0.053 N against 0.08-0.71 N live; replayed, the offline run
+  // sees the same arrivals.
+  expect_near("control_tv_n", live.control_tv_n, offline.control_tv_n, 0.25);
+  std::printf(
+      "%s %s: control TV live %.4g N, offline on the live arrivals %.4g N, on the "
+      "nominal link %.4g N\n",
+      c.passivity, c.controller, live.control_tv_n, offline.control_tv_n, nominal.control_tv_n);
   expect_near("max_abs_fc_dot_nps", live.max_abs_fc_dot_nps, offline.max_abs_fc_dot_nps, 0.10);
   EXPECT_TRUE(live.finite);
   EXPECT_FALSE(live.max_abs_position_drift_m) << "the master records no displayed position";
@@ -206,8 +260,11 @@ TEST_P(LivePassivityTest, PaperScenarioThroughNetemMatchesTheOfflineSimulator) {
     states.push_back(&e.state);
     states_with_wave += e.state.wave_sqrt_w != 0.0;
   }
-  ASSERT_GT(commands.size(), 27000u);
-  ASSERT_GT(states.size(), 27000u);
+  // Enough samples to judge the fields by: of ~30,600 sent each way, those
+  // sent before the other end was up and those a KEEP_LAST 1 reader replaced
+  // (netem released two within one period: 0.4-12 % measured) are not taken.
+  ASSERT_GT(commands.size(), 20000u);
+  ASSERT_GT(states.size(), 20000u);
   double command_energy_j = 0.0, state_energy_j = 0.0;
   EXPECT_EQ(energy_decreases(commands, command_energy_j), 0u) << "commands' energy_in_j";
   EXPECT_EQ(energy_decreases(states, state_energy_j), 0u) << "states' energy_in_j";
