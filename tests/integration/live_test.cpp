@@ -136,8 +136,25 @@ TEST_F(LiveTest, KillMinus9OfTheSlaveIsReportedByTheMasterWithinItsDeadline) {
   }
   ASSERT_NE(lost, nullptr) << master.log();
   const double after_s = static_cast<double>(lost->stamp_ns - last_state_ns) * 1e-9;
-  std::cout << "slave loss reported " << after_s * 1e3 << " ms after its last state\n";
-  EXPECT_LE(after_s, scenario_.safety.command_timeout_s + 2 * scenario_.simulation.step_s);
+  // The master notices on its first tick past the timeout; a tick that ran
+  // late notices late by as much. How late its ticks ran between the last
+  // state and the report is in its own recording: the send stamps of the
+  // commands it sent every tick (docs/testing.md, "Live verdicts").
+  const double period_s = scenario_.simulation.step_s;
+  double late_s = 0.0;
+  std::int64_t previous_send_ns = 0;
+  for (const SentCommandEntry& c : m.commands_sent) {
+    if (c.send_stamp_ns > last_state_ns && c.send_stamp_ns <= lost->stamp_ns &&
+        previous_send_ns != 0) {
+      const double gap_s = static_cast<double>(c.send_stamp_ns - previous_send_ns) * 1e-9;
+      late_s = std::max(late_s, gap_s - period_s);
+    }
+    previous_send_ns = c.send_stamp_ns;
+  }
+  std::cout << "slave loss reported " << after_s * 1e3
+            << " ms after its last state; the master's ticks ran up to " << late_s * 1e3
+            << " ms late meanwhile\n";
+  EXPECT_LE(after_s, scenario_.safety.command_timeout_s + 2 * period_s + late_s);
   EXPECT_NE(master.log().find("slave lost"), std::string::npos);
 
   // The killed slave's recording is readable up to the kill (flushed every ≤ 100 ms).
