@@ -8,6 +8,7 @@ add_library(ffteleop_record
   record_codec.cpp
   recording_writer.cpp
   recording_reader.cpp
+  proto_schema.cpp
 )
 target_link_libraries(ffteleop_record
   PUBLIC ffteleop_core ffteleop_proto protobuf::libprotobuf Threads::Threads
