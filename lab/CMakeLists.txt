@@ -9,6 +9,8 @@ add_library(ffteleop_lab
   report/live_report.cpp
   live/live_run.cpp
   live/process_group.cpp
+  live/run_status.cpp
+  live/status_line.cpp
   sweep/progress.cpp
   analysis/recording_analysis.cpp
   report/recording_report.cpp
@@ -27,7 +29,7 @@ target_link_libraries(ffteleop_lab
     Boost::program_options
     Boost::filesystem
     Threads::Threads
-  PRIVATE ffteleop_warnings)
+  PRIVATE ffteleop_dds ffteleop_warnings)
 target_compile_definitions(ffteleop_lab PRIVATE FFTELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(ffteleop commands/main.cpp)

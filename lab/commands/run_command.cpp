@@ -62,7 +62,16 @@ int run_run_command(int argc, char** argv) {
       "rt", po::bool_switch(&settings.live.rt), "pass --rt to master, netem and slave")(
       "secure", po::value(&settings.live.secure_dir),
       "DDS Security for master, netem and slave with the material in DIR (made by "
-      "deploy/security/make-pki.sh DIR)")("no-plot", "skip the figures");
+      "deploy/security/make-pki.sh DIR)")("no-plot", "skip the figures")(
+      "view", po::value<int>()->implicit_value(8765),
+      "serve live plots while the runs last: ffteleop-view on port PORT of 127.0.0.1 "
+      "(8765 when no PORT is given, 0: any free port), a reader of the run's domains; "
+      "prints its URL (a web page, and Foxglove's WebSocket)")(
+      "mcap", po::bool_switch(&settings.live.mcap),
+      "after each run, OUT/live/<controller>/run.mcap from its recordings (Foxglove)")(
+      "no-status",
+      "no status line (by default one on a terminal: elapsed time, slave status, force, "
+      "round trip, netem drops, redrawn every second)");
   scenario_options.add_to(options);
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(options).run(), vm);
@@ -92,12 +101,37 @@ int run_run_command(int argc, char** argv) {
         link_impairments(scenario, given("netem-forward"), given("netem-backward"));
   }
 
+  if (settings.live.mcap && !mcap_export_available()) {
+    throw po::error("--mcap: this build has no MCAP export");
+  }
+  settings.live.status = vm.count("no-status") == 0 && isatty(STDERR_FILENO) == 1;
+
+  // The view first, in a group of its own: it stays up across the runs (each
+  // run stops its own children), and a view that cannot start (its port
+  // taken) stops us before any run.
+  ProcessGroup view_group;
+  if (vm.count("view")) {
+    const int port = vm["view"].as<int>();
+    if (port < 0 || port > 65535) throw po::error("--view: a port is 0-65535");
+    fs::create_directories(settings.out_dir);
+    ViewSettings view;
+    view.port = port;
+    view.master_domain = settings.live.domain_id;
+    if (settings.live.link) view.slave_domain = settings.live.domain_id + 1;
+    view.secure_dir = settings.live.secure_dir;
+    view.log_path = (fs::path(settings.out_dir) / "view.log").string();
+    view.stats_json = (fs::path(settings.out_dir) / "view.json").string();
+    const ViewAddress address = start_view(view, view_group);
+    std::cout << "\nview: " << address.http_url << " (Foxglove: " << address.ws_url << ")\n"
+              << std::endl;
+  }
   ProcessGroup group;
   std::vector<LiveRun> runs;
   for (const std::string& name : settings.controllers) {
     runs.push_back(run_live(settings.live, scenario, name,
                             (fs::path(settings.out_dir) / "live" / name).string(), group));
   }
+  if (vm.count("view")) stop_view(view_group);
   const LiveReport report =
       write_live_report(settings.out_dir, scenario, settings.live.link, runs, plot);
   if (!report.claim_table.empty()) std::cout << "\n" << report.claim_table << "\n";

@@ -6,12 +6,11 @@
 #include <stdexcept>
 
 #include "common/edge/config/scenario_io.hpp"
+#include "lab/live/run_status.hpp"
 
 namespace ffteleop {
 
 namespace fs = std::filesystem;
-
-namespace {
 
 // The live programs sit next to `ffteleop` (build/bin, or <prefix>/bin).
 std::string sibling_executable(const std::string& name) {
@@ -19,6 +18,29 @@ std::string sibling_executable(const std::string& name) {
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec && fs::exists(self.parent_path() / name)) return (self.parent_path() / name).string();
   return name;  // from PATH
+}
+
+bool mcap_export_available() { return false; }
+
+namespace {
+
+void export_run_mcap(const LiveRun&, const std::string&) {
+  throw std::runtime_error("this build has no MCAP export");
+}
+
+void write_run_mcap(const LiveRun& run, const fs::path& dir) {
+  const std::string path = (dir / "run.mcap").string();
+  if (!mcap_export_available()) {
+    std::cerr << "mcap: not written: this build has no MCAP export" << std::endl;
+    return;
+  }
+  try {
+    export_run_mcap(run, path);
+    std::cout << "mcap: " << path << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "mcap: " << path << " not written: " << e.what()
+              << " (the run's recordings are kept)" << std::endl;
+  }
 }
 
 }  // namespace
@@ -99,7 +121,19 @@ LiveRun run_live(const LiveSettings& settings, const Scenario& scenario,
                (dir / "master.log").string()});
 
   const double budget_s = master_duration_s + settings.extra_timeout_s;
-  const auto first = group.wait_any(std::chrono::milliseconds(static_cast<long>(budget_s * 1000)));
+  std::optional<ChildExit> first;
+  {
+    // A reader of the master side on a thread of its own, gone before
+    // anything below prints.
+    std::optional<RunStatus> status;
+    if (settings.status) {
+      status.emplace(RunStatusSettings{settings.status_label.empty() ? name : settings.status_label,
+                                       scenario.simulation.duration_s, master_domain,
+                                       settings.link.has_value(), settings.secure_dir},
+                     stderr);
+    }
+    first = group.wait_any(std::chrono::milliseconds(static_cast<long>(budget_s * 1000)));
+  }
   if (group.interrupted()) {
     group.stop_all(std::chrono::milliseconds(3000));
     throw std::runtime_error("interrupted: every child stopped and reaped");
@@ -122,7 +156,68 @@ LiveRun run_live(const LiveSettings& settings, const Scenario& scenario,
                                " at shutdown: " + e.last_line);
     }
   }
+  if (settings.mcap) write_run_mcap(run, dir);
   return run;
+}
+
+std::optional<ViewAddress> parse_view_ready_line(const std::string& line) {
+  static const std::string prefix = "ffteleop-view: ";
+  static const std::string middle = " (Foxglove WebSocket ";
+  if (line.rfind(prefix + "http://", 0) != 0) return std::nullopt;
+  const std::size_t m = line.find(middle, prefix.size());
+  if (m == std::string::npos || line.size() < m + middle.size() + 1 || line.back() != ')') {
+    return std::nullopt;
+  }
+  ViewAddress a;
+  a.http_url = line.substr(prefix.size(), m - prefix.size());
+  a.ws_url = line.substr(m + middle.size(), line.size() - 1 - (m + middle.size()));
+  if (a.ws_url.rfind("ws://", 0) != 0) return std::nullopt;
+  return a;
+}
+
+ViewAddress start_view(const ViewSettings& settings, ProcessGroup& group) {
+  std::vector<std::string> args = {"--domain", std::to_string(settings.master_domain), "--port",
+                                   std::to_string(settings.port)};
+  if (settings.slave_domain) {
+    args.insert(args.end(), {"--slave-domain", std::to_string(*settings.slave_domain)});
+  }
+  if (!settings.secure_dir.empty()) args.insert(args.end(), {"--secure", settings.secure_dir});
+  if (!settings.stats_json.empty()) args.insert(args.end(), {"--stats-json", settings.stats_json});
+  group.start({"view", sibling_executable("ffteleop-view"), args, settings.log_path});
+  const auto fail = [&](const std::string& why) {
+    group.stop_all(std::chrono::milliseconds(2000));
+    return std::runtime_error("ffteleop-view " + why + " (log: " + settings.log_path + ")");
+  };
+  const auto deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::milliseconds(static_cast<long>(settings.ready_timeout_s * 1e3));
+  for (;;) {
+    {
+      std::ifstream log(settings.log_path);
+      std::string line;
+      while (std::getline(log, line)) {
+        if (auto address = parse_view_ready_line(line)) return *address;
+      }
+    }
+    if (const auto exit = group.wait_any(std::chrono::milliseconds(50))) {
+      throw fail("exited with status " + std::to_string(exit->exit_code) +
+                 " before it was ready: " + exit->last_line);
+    }
+    if (group.interrupted()) throw fail("start interrupted");
+    if (std::chrono::steady_clock::now() > deadline) {
+      throw fail("not ready within " + std::to_string(static_cast<int>(settings.ready_timeout_s)) +
+                 " s");
+    }
+  }
+}
+
+void stop_view(ProcessGroup& group) {
+  for (const ChildExit& e : group.stop_all(std::chrono::milliseconds(3000))) {
+    if (e.exit_code != 0) {
+      std::cerr << "warning: " << e.name << " exited with status " << e.exit_code << ": "
+                << e.last_line << std::endl;
+    }
+  }
 }
 
 }  // namespace ffteleop

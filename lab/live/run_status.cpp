@@ -1,0 +1,166 @@
+#include "lab/live/run_status.hpp"
+
+#include <array>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "common/edge/dds/endpoints.hpp"
+#include "common/edge/dds/participant.hpp"
+#include "lab/live/status_line.hpp"
+
+namespace ffteleop {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The state reader's profile: KEEP_LAST 1, best effort, no deadline and no
+// liveliness request (a late sample is not a fault for a status line).
+constexpr const char* kStateReaderProfile = "ffteleop_status_state_reader";
+
+std::int64_t realtime_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Why the watcher cannot join under DDS Security, or nullopt.
+std::optional<std::string> missing_view_identity(const std::string& dir) {
+  for (const char* file : {"view.crt", "view.key", "permissions-view.p7s"}) {
+    if (!fs::exists(fs::path(dir) / file)) {
+      return dir + " has no view identity (" + file +
+             "; deploy/security/make-pki.sh makes one with the extra name 'view')";
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+struct RunStatus::Impl {
+  RunStatusSettings settings;
+  std::FILE* out = nullptr;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool stop = false;
+  std::thread thread;
+
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::StateReader> states;
+  std::array<dds::Received<SlaveState>, 16> buffer;
+  StatusSnapshot snapshot;
+  std::int64_t latest_reception_ns = 0;
+
+  void say_once(const std::string& why) {
+    // On a line of its own, before the status line starts.
+    std::fprintf(out, "\rstatus: %s: elapsed time only\x1b[K\n", why.c_str());
+    std::fflush(out);
+  }
+
+  void join_dds() {
+    dds::ParticipantOptions options;
+    options.domain_id = settings.master_domain;
+    options.name = "ffteleop-status";
+    if (!settings.secure_dir.empty()) {
+      if (const auto why = missing_view_identity(settings.secure_dir)) {
+        snapshot.watching = false;
+        say_once(*why);
+        return;
+      }
+      options.network.secure_dir = settings.secure_dir;
+      options.network.identity = "view";
+    }
+    try {
+      participant = std::make_unique<dds::Participant>(options);
+      states = std::make_unique<dds::StateReader>(*participant, kStateReaderProfile);
+    } catch (const dds::DdsError& e) {
+      states.reset();
+      participant.reset();
+      snapshot.watching = false;
+      say_once(std::string("no DDS reader (") + e.what() + ")");
+    }
+  }
+
+  void poll() {
+    if (!states) return;
+    for (;;) {
+      const std::size_t n = states->take(buffer);
+      for (std::size_t i = 0; i < n; ++i) {
+        const dds::Received<SlaveState>& r = buffer[i];
+        if (!r.wire_valid) continue;
+        snapshot.slave_status = r.sample.status;
+        snapshot.measured_force_n = r.sample.measured_force_n;
+        snapshot.round_trip_ms =
+            r.sample.command_stamp_ns > 0
+                ? std::optional<double>(
+                      static_cast<double>(r.reception_stamp_ns - r.sample.command_stamp_ns) * 1e-6)
+                : std::nullopt;
+        latest_reception_ns = r.reception_stamp_ns;
+      }
+      if (n < buffer.size()) break;
+    }
+  }
+
+  void draw() {
+    snapshot.elapsed_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    snapshot.state_age_s = latest_reception_ns > 0
+                               ? static_cast<double>(realtime_ns() - latest_reception_ns) * 1e-9
+                               : 0.0;
+    const std::string line = format_status_line(snapshot);
+    std::fprintf(out, "\r%s\x1b[K", line.c_str());
+    std::fflush(out);
+  }
+
+  void run() {
+    join_dds();
+    std::unique_lock lock(mutex);
+    // A line at once, then one per second of the run (polled at 10 Hz so a
+    // burst beyond the reader's depth is never kept waiting).
+    int drawn = -1;
+    while (!stop) {
+      lock.unlock();
+      poll();
+      const double elapsed_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (static_cast<int>(elapsed_s) > drawn) {
+        drawn = static_cast<int>(elapsed_s);
+        draw();
+      }
+      lock.lock();
+      cv.wait_for(lock, std::chrono::milliseconds(100), [this] { return stop; });
+    }
+    lock.unlock();
+    poll();
+    draw();
+    std::fputc('\n', out);
+    std::fflush(out);
+    states.reset();
+    participant.reset();
+  }
+};
+
+RunStatus::RunStatus(const RunStatusSettings& settings, std::FILE* out)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->settings = settings;
+  impl_->out = out;
+  impl_->snapshot.label = settings.label;
+  impl_->snapshot.duration_s = settings.duration_s;
+  impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
+}
+
+RunStatus::~RunStatus() {
+  {
+    const std::lock_guard lock(impl_->mutex);
+    impl_->stop = true;
+  }
+  impl_->cv.notify_all();
+  impl_->thread.join();
+}
+
+}  // namespace ffteleop
