@@ -595,5 +595,67 @@
         </data_sharing>
       </qos>
     </data_reader>
+
+    <!--
+      ffteleop/netem_stats (idl/ffteleop.idl, NetemStats): ffteleop-netem's
+      statistics, one sample per direction once per second, for viewers.
+      Telemetry, not a control stream:
+      * RELIABLE: a 1 Hz sample is worth a retransmission.
+      * TRANSIENT_LOCAL, writer KEEP_LAST 2: netem writes both directions back
+        to back, so a reader joining late gets the latest of each direction.
+        The reader keeps 8, a few seconds of both, for a slow taker.
+      * no deadline and default (infinite) liveliness: a viewer tells a
+        stopped netem from the stamps; nothing acts on a missed sample.
+      * publishMode ASYNCHRONOUS (writer): write() only queues the sample, so
+        netem's forwarding thread never encrypts or sends it itself;
+        max_blocking_time 5 ms bounds a write that has to wait.
+      * data_sharing OFF, as for the streams.
+    -->
+    <data_writer profile_name="ffteleop_netem_stats_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>2</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>0</sec>
+            <nanosec>5000000</nanosec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="ffteleop_netem_stats_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

@@ -36,3 +36,10 @@ add_executable(no_alloc_dds_test no_alloc_dds_test.cpp ../support/alloc_counter.
 target_include_directories(no_alloc_dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
 target_link_libraries(no_alloc_dds_test PRIVATE ffteleop_dds GTest::gtest_main ffteleop_warnings)
 gtest_discover_tests(no_alloc_dds_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds TIMEOUT 120)
+
+# ffteleop/netem_stats: profiles, conversions, round trip, a late reader.
+add_executable(netem_stats_dds_test netem_stats_dds_test.cpp)
+target_include_directories(netem_stats_dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+target_link_libraries(netem_stats_dds_test PRIVATE ffteleop_dds fastrtps GTest::gtest_main ffteleop_warnings)
+gtest_discover_tests(netem_stats_dds_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS dds TIMEOUT 120 ENVIRONMENT "${FFTELEOP_DDS_TEST_ENV}")

@@ -55,6 +55,28 @@ bool from_wire(ffteleop::msg::SlaveStatus in, SlaveStatus& out) {
   return false;
 }
 
+ffteleop::msg::NetemDirection to_wire(NetemDirection direction) {
+  switch (direction) {
+    case NetemDirection::kForward:
+      return ffteleop::msg::FORWARD;
+    case NetemDirection::kBackward:
+      return ffteleop::msg::BACKWARD;
+  }
+  return ffteleop::msg::FORWARD;  // unreachable for valid enumerators
+}
+
+bool from_wire(ffteleop::msg::NetemDirection in, NetemDirection& out) {
+  switch (in) {
+    case ffteleop::msg::FORWARD:
+      out = NetemDirection::kForward;
+      return true;
+    case ffteleop::msg::BACKWARD:
+      out = NetemDirection::kBackward;
+      return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out) {
@@ -134,6 +156,55 @@ bool from_wire(const ffteleop::msg::OperatorForce& in, OperatorForceSample& out)
   out.force_ddot_nps2 = in.force_ddot_nps2();
   out.has_derivatives = in.has_derivatives();
   return true;
+}
+
+void to_wire(const NetemStatsSample& in, ffteleop::msg::NetemStats& out) {
+  out.stream_id(in.stream_id);
+  out.seq(in.seq);
+  out.stamp_ns(in.stamp_ns);
+  out.elapsed_ns(in.elapsed_ns);
+  out.direction(to_wire(in.direction));
+  out.samples_in(in.samples_in);
+  out.forwarded(in.forwarded);
+  out.dropped(in.dropped);
+  out.over_limit(in.over_limit);
+  out.duplicated(in.duplicated);
+  out.reordered(in.reordered);
+  out.write_failures(in.write_failures);
+  out.in_flight(in.in_flight);
+  out.max_in_flight(in.max_in_flight);
+  out.delay_count(in.delay_count);
+  out.added_delay_p50_ms(in.added_delay_p50_ms);
+  out.added_delay_p99_ms(in.added_delay_p99_ms);
+  out.added_delay_max_ms(in.added_delay_max_ms);
+  out.release_late_p99_us(in.release_late_p99_us);
+  // From the NUL-terminated array: Fast DDS 2.9's fixed_string::assign()
+  // does not terminate what it copies, operator= does.
+  out.spec() = in.spec.data();
+}
+
+bool from_wire(const ffteleop::msg::NetemStats& in, NetemStatsSample& out) {
+  out.stream_id = in.stream_id();
+  out.seq = in.seq();
+  out.stamp_ns = in.stamp_ns();
+  out.elapsed_ns = in.elapsed_ns();
+  out.samples_in = in.samples_in();
+  out.forwarded = in.forwarded();
+  out.dropped = in.dropped();
+  out.over_limit = in.over_limit();
+  out.duplicated = in.duplicated();
+  out.reordered = in.reordered();
+  out.write_failures = in.write_failures();
+  out.in_flight = in.in_flight();
+  out.max_in_flight = in.max_in_flight();
+  out.delay_count = in.delay_count();
+  out.added_delay_p50_ms = in.added_delay_p50_ms();
+  out.added_delay_p99_ms = in.added_delay_p99_ms();
+  out.added_delay_max_ms = in.added_delay_max_ms();
+  out.release_late_p99_us = in.release_late_p99_us();
+  // Never cut: both hold 256 bytes.
+  (void)out.set_spec(std::string_view(in.spec().c_str(), in.spec().size()));
+  return from_wire(in.direction(), out.direction);
 }
 
 }  // namespace ffteleop::dds

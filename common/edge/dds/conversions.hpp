@@ -7,6 +7,7 @@
 
 #include "common/core/model/external_device_source.hpp"
 #include "common/core/model/samples.hpp"
+#include "common/edge/dds/netem_stats_sample.hpp"
 #include "idl/dds/ffteleop.h"
 
 namespace ffteleop::dds {
@@ -14,11 +15,14 @@ namespace ffteleop::dds {
 void to_wire(const ForceCommand& in, ffteleop::msg::ForceCommand& out);
 void to_wire(const SlaveState& in, ffteleop::msg::SlaveState& out);
 void to_wire(const OperatorForceSample& in, ffteleop::msg::OperatorForce& out);
+void to_wire(const NetemStatsSample& in, ffteleop::msg::NetemStats& out);
 
 // False (and `out` unspecified) if an enum is out of range.
 [[nodiscard]] bool from_wire(const ffteleop::msg::ForceCommand& in, ForceCommand& out);
 [[nodiscard]] bool from_wire(const ffteleop::msg::SlaveState& in, SlaveState& out);
 // OperatorForce has no enum: always true.
 [[nodiscard]] bool from_wire(const ffteleop::msg::OperatorForce& in, OperatorForceSample& out);
+// False if the direction is out of range.
+[[nodiscard]] bool from_wire(const ffteleop::msg::NetemStats& in, NetemStatsSample& out);
 
 }  // namespace ffteleop::dds

@@ -64,6 +64,14 @@ std::int64_t from_wire_with_bad_enum(const ffteleop::msg::OperatorForce& in,
   return 0;
 }
 
+std::int64_t from_wire_with_bad_enum(const ffteleop::msg::NetemStats& in, NetemStatsSample& out) {
+  ffteleop::msg::NetemStats copy = in;
+  copy.direction(ffteleop::msg::FORWARD);
+  (void)from_wire(copy, out);
+  out.direction = NetemDirection::kForward;
+  return static_cast<std::int64_t>(in.direction());
+}
+
 // Fast DDS marks an unknown time as c_TimeInvalid (negative seconds) or zero.
 std::int64_t stamp_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   if (t.seconds() < 0 || t == eprosima::fastrtps::rtps::c_RTPSTimeZero) return 0;
@@ -286,6 +294,14 @@ struct OperatorForceReader::Impl {
   ReaderBase base;
   ffteleop::msg::OperatorForce wire;
 };
+struct NetemStatsWriter::Impl {
+  WriterBase base;
+  ffteleop::msg::NetemStats wire;
+};
+struct NetemStatsReader::Impl {
+  ReaderBase base;
+  ffteleop::msg::NetemStats wire;
+};
 
 CommandWriter::CommandWriter(Participant& participant, const std::string& profile)
     : impl_(new Impl{{participant.core(), participant.core()->command_topic, profile}, {}}) {}
@@ -363,6 +379,33 @@ std::size_t OperatorForceReader::take(std::span<Received<OperatorForceSample>> o
 }
 EndpointStatus OperatorForceReader::status() const { return impl_->base.counters().snapshot(); }
 bool OperatorForceReader::wait_for_match(std::chrono::milliseconds timeout) const {
+  return impl_->base.counters().wait_for_match(timeout);
+}
+
+NetemStatsWriter::NetemStatsWriter(Participant& participant, const std::string& profile)
+    : impl_(new Impl{{participant.core(), detail::netem_stats_topic(*participant.core()), profile},
+                     {}}) {}
+NetemStatsWriter::~NetemStatsWriter() = default;
+bool NetemStatsWriter::write(const NetemStatsSample& sample) {
+  to_wire(sample, impl_->wire);
+  return impl_->base.write(&impl_->wire);
+}
+EndpointStatus NetemStatsWriter::status() const { return impl_->base.counters().snapshot(); }
+bool NetemStatsWriter::wait_for_match(std::chrono::milliseconds timeout) const {
+  return impl_->base.counters().wait_for_match(timeout);
+}
+
+NetemStatsReader::NetemStatsReader(Participant& participant, const std::string& profile,
+                                   DataAvailable on_data)
+    : impl_(new Impl{{participant.core(), detail::netem_stats_topic(*participant.core()), profile,
+                      std::move(on_data)},
+                     {}}) {}
+NetemStatsReader::~NetemStatsReader() = default;
+std::size_t NetemStatsReader::take(std::span<Received<NetemStatsSample>> out) {
+  return impl_->base.take<NetemStatsSample>(impl_->wire, out);
+}
+EndpointStatus NetemStatsReader::status() const { return impl_->base.counters().snapshot(); }
+bool NetemStatsReader::wait_for_match(std::chrono::milliseconds timeout) const {
   return impl_->base.counters().wait_for_match(timeout);
 }
 

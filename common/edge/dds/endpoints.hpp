@@ -3,6 +3,7 @@
 //   ffteleop/state           SlaveState     slave -> master
 //   ffteleop/operator_force  OperatorForce  haptic device driver -> master
 //                                           (docs/operator-sources.md)
+//   ffteleop/netem_stats     NetemStats     ffteleop-netem -> viewers (1 Hz)
 // QoS comes from the named XML profile. Made for a real-time loop that polls
 // once per period: no data listener and no locks on the polling path. Fast DDS
 // status listeners only update atomic counters, read by status().
@@ -18,6 +19,7 @@
 
 #include "common/core/model/external_device_source.hpp"
 #include "common/core/model/samples.hpp"
+#include "common/edge/dds/netem_stats_sample.hpp"
 #include "common/edge/dds/participant.hpp"
 
 namespace ffteleop::dds {
@@ -44,10 +46,12 @@ struct Received {
   Sample sample;
   std::int64_t source_stamp_ns = 0;     // writer's CLOCK_REALTIME per DDS, 0 if unknown
   std::int64_t reception_stamp_ns = 0;  // DDS reception time, else CLOCK_REALTIME at take()
-  // False when the sample's enum (ForceCommand::phase, SlaveState::status)
+  // False when the sample's enum (ForceCommand::phase, SlaveState::status,
+  // NetemStatsSample::direction)
   // carries a value the IDL does not define. Every numeric field is then
   // still converted exactly, but the enum is set to a safe stand-in
-  // (OperatorPhase::kMove, SlaveStatus::kFault) and wire_enum holds the value
+  // (OperatorPhase::kMove, SlaveStatus::kFault, NetemDirection::kForward)
+  // and wire_enum holds the value
   // received. The caller must not act on such a sample: it records it as
   // rejected (RejectReason::kBadEnum) and skips the validator.
   bool wire_valid = true;
@@ -171,6 +175,47 @@ class OperatorForceReader {
   OperatorForceReader& operator=(const OperatorForceReader&) = delete;
 
   std::size_t take(std::span<Received<OperatorForceSample>> out);
+  EndpointStatus status() const;
+  bool wait_for_match(std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ffteleop/netem_stats (idl/ffteleop.idl, NetemStats): telemetry, RELIABLE
+// and TRANSIENT_LOCAL in the default profiles, so that a reader joining late
+// gets the writer's last samples (one per direction). The topic is created on
+// the participant when the first of these is, as for ffteleop/operator_force.
+// write() is not for a real-time loop: a reliable writer may wait for its
+// history (never longer than the profile's max_blocking_time).
+class NetemStatsWriter {
+ public:
+  explicit NetemStatsWriter(Participant& participant,
+                            const std::string& profile = "ffteleop_netem_stats_writer");
+  ~NetemStatsWriter();
+  NetemStatsWriter(const NetemStatsWriter&) = delete;
+  NetemStatsWriter& operator=(const NetemStatsWriter&) = delete;
+
+  bool write(const NetemStatsSample& sample);
+  EndpointStatus status() const;
+  bool wait_for_match(std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class NetemStatsReader {
+ public:
+  explicit NetemStatsReader(Participant& participant,
+                            const std::string& profile = "ffteleop_netem_stats_reader",
+                            DataAvailable on_data = {});
+  ~NetemStatsReader();
+  NetemStatsReader(const NetemStatsReader&) = delete;
+  NetemStatsReader& operator=(const NetemStatsReader&) = delete;
+
+  std::size_t take(std::span<Received<NetemStatsSample>> out);
   EndpointStatus status() const;
   bool wait_for_match(std::chrono::milliseconds timeout) const;
 

@@ -218,6 +218,22 @@ fdds::Topic* operator_force_topic(ParticipantCore& core) {
   return core.operator_force_topic;
 }
 
+fdds::Topic* netem_stats_topic(ParticipantCore& core) {
+  std::lock_guard lock(core.netem_stats_topic_mutex);
+  if (core.netem_stats_topic != nullptr) return core.netem_stats_topic;
+  fdds::TypeSupport type(new ffteleop::msg::NetemStatsPubSubType());
+  if (type.register_type(core.participant) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(where(core.profiles_file) + ": cannot register the DDS type NetemStats");
+  }
+  core.netem_stats_topic = core.participant->create_topic(kNetemStatsTopic, type.get_type_name(),
+                                                          fdds::TOPIC_QOS_DEFAULT);
+  if (core.netem_stats_topic == nullptr) {
+    throw DdsError(where(core.profiles_file) + ": cannot create the topic " +
+                   std::string(kNetemStatsTopic));
+  }
+  return core.netem_stats_topic;
+}
+
 }  // namespace detail
 
 Participant::Participant(const ParticipantOptions& options)

@@ -17,6 +17,9 @@ inline constexpr const char* kStateTopic = "ffteleop/state";
 // so that a participant that never reads or writes it needs no grant for it
 // under DDS Security.
 inline constexpr const char* kOperatorForceTopic = "ffteleop/operator_force";
+// ffteleop-netem's statistics (idl/ffteleop.idl, NetemStats): created on first
+// use too, for the same reason.
+inline constexpr const char* kNetemStatsTopic = "ffteleop/netem_stats";
 
 // Shared by the Participant and its endpoints (each holds a shared_ptr), so
 // whichever is destroyed last deletes the DDS entities, never twice and never
@@ -37,10 +40,14 @@ struct ParticipantCore {
   eprosima::fastdds::dds::Topic* state_topic = nullptr;
   eprosima::fastdds::dds::Topic* operator_force_topic = nullptr;  // see kOperatorForceTopic
   std::mutex operator_force_topic_mutex;
+  eprosima::fastdds::dds::Topic* netem_stats_topic = nullptr;  // see kNetemStatsTopic
+  std::mutex netem_stats_topic_mutex;
 };
 
 // The ffteleop/operator_force topic of `core`, its type registered and the
 // topic created on the first call; throws DdsError if Fast DDS refuses.
 eprosima::fastdds::dds::Topic* operator_force_topic(ParticipantCore& core);
+// The same for ffteleop/netem_stats.
+eprosima::fastdds::dds::Topic* netem_stats_topic(ParticipantCore& core);
 
 }  // namespace ffteleop::dds::detail
