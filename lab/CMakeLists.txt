@@ -23,6 +23,9 @@ add_library(ffteleop_lab
   report/sweep_report.cpp
   sweep/sweep_results.cpp
   analysis/trace_csv.cpp
+  commands/export_command.cpp
+  export/mcap_writer.cpp
+  export/recording_export.cpp
 )
 target_link_libraries(ffteleop_lab
   PUBLIC ffteleop_core ffteleop_scenario_io ffteleop_cli ffteleop_record ffteleop_netem_relay

@@ -8,6 +8,7 @@
 
 #include "common/edge/config/scenario_io.hpp"
 #include "ffteleop/version.hpp"
+#include "lab/commands/export_command.hpp"
 #include "lab/commands/report_command.hpp"
 #include "lab/commands/run_command.hpp"
 #include "lab/commands/sim_command.hpp"
@@ -26,6 +27,7 @@ constexpr const char* kUsage =
     "  sweep    an experiment file's points (delay, jitter, loss, any parameter) offline\n"
     "           in parallel or live; resumable; CSV, JSON Lines, summary figures, report\n"
     "  report   recordings of live runs, or a sweep folder -> report.md and report.html\n"
+    "  export   recordings of live runs -> an MCAP file (Foxglove) and/or CSV files\n"
     "\n"
     "Run 'ffteleop <command> --help' for a command's options.\n"
     "Options: --help, --version\n";
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
     if (command == "run") return ffteleop::run_run_command(argc - 1, argv + 1);
     if (command == "sweep") return ffteleop::run_sweep_command(argc - 1, argv + 1);
     if (command == "report") return ffteleop::run_report_command(argc - 1, argv + 1);
+    if (command == "export") return ffteleop::run_export_command(argc - 1, argv + 1);
     std::cerr << "ffteleop: unknown command '" << command << "' (try 'ffteleop --help')\n";
     return 2;
   } catch (const ffteleop::ConfigError& e) {
