@@ -1,0 +1,156 @@
+// The built-in page in a real browser (headless Chromium through
+// puppeteer-core) against a live ffteleop-view (docs/view.md, "Tests").
+// Two steps, run by tests/view/browser_test.sh:
+//
+//   node browser_test.mjs collect URL OUT.json SECONDS [SCREENSHOT.png]
+//     opens URL, collects console errors, page errors and failed requests,
+//     samples window.ffteleopView (redraw count, last plotted values) for
+//     SECONDS, takes two screenshots of the plots 1 s apart; saves one to
+//     SCREENSHOT.png when given.
+//   node browser_test.mjs check OUT.json DESCRIPTOR_SET SLAVE.rec MASTER.rec
+//     no console or page error; the two screenshots differ; >= 20 redraws a
+//     second; every sampled last state (and command) is the recorded sample
+//     with its seq and stamp, value for value.
+// Chromium: $CHROMIUM or /usr/bin/chromium, headless, --no-sandbox (root), and
+// no network but the view's own address.
+import { writeFileSync, readFileSync } from "node:fs";
+import puppeteer from "puppeteer-core";
+import { loadRoot, readRecording, samples, bySeq } from "./recording.mjs";
+
+const [mode, ...args] = process.argv.slice(2);
+if (mode === "collect" && (args.length === 3 || args.length === 4)) {
+  await collect(args[0], args[1], Number(args[2]), args[3]);
+} else if (mode === "check" && args.length === 4) {
+  process.exit(check(...args) ? 0 : 1);
+} else {
+  console.error("usage: browser_test.mjs collect URL OUT.json SECONDS [SCREENSHOT.png]\n" +
+    "       browser_test.mjs check OUT.json DESCRIPTOR_SET SLAVE.rec MASTER.rec");
+  process.exit(2);
+}
+
+function sleep(ms) {
+  return new Promise((r) => setTimeout(r, ms));
+}
+
+async function collect(url, outPath, seconds, screenshotPath) {
+  const origin = new URL(url);
+  const out = { url, consoleErrors: [], pageErrors: [], failedRequests: [], blockedRequests: [], samples: [],
+    screenshotsDiffer: null, screenshotBytes: [], fps: null, frames: null, loadMs: null };
+  const browser = await puppeteer.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run", "--no-default-browser-check",
+      "--disable-extensions", "--disable-sync", "--disable-background-networking", "--disable-component-update",
+      "--disable-default-apps", "--disable-domain-reliability", "--metrics-recording-only",
+      // Nothing but the view's address resolves or connects.
+      `--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE ${origin.hostname}`, "--proxy-server=direct://",
+      "--window-size=1280,1000"],
+    defaultViewport: { width: 1280, height: 1000 },
+  });
+  try {
+    const page = await browser.newPage();
+    page.on("console", (msg) => {
+      if (msg.type() === "error" || msg.type() === "assert") out.consoleErrors.push(msg.text());
+    });
+    page.on("pageerror", (err) => out.pageErrors.push(String(err && err.message ? err.message : err)));
+    page.on("requestfailed", (req) => out.failedRequests.push(req.url() + ": " + (req.failure() || {}).errorText));
+    await page.setRequestInterception(true);
+    page.on("request", (req) => {
+      const u = new URL(req.url());
+      if (u.origin === origin.origin || u.protocol === "data:") req.continue();
+      else { out.blockedRequests.push(req.url()); req.abort(); }
+    });
+    const t0 = Date.now();
+    await page.goto(url, { waitUntil: "load", timeout: 20000 });
+    await page.waitForFunction(() => window.ffteleopView && window.ffteleopView.last.state &&
+      window.ffteleopView.frames > 2, { timeout: 30000, polling: 100 });
+    out.loadMs = Date.now() - t0;
+
+    const read = () => page.evaluate(() => JSON.stringify({ now: performance.now(), frames: window.ffteleopView.frames,
+      last: window.ffteleopView.last, rate: window.ffteleopView.rate, rates: window.ffteleopView.rates,
+      connections: window.ffteleopView.connections, decodeErrors: window.ffteleopView.decodeErrors }));
+    const plots = await page.$("#plots");
+    const shot1 = await plots.screenshot({ type: "png" });
+    await sleep(1000);
+    const shot2 = await plots.screenshot({ type: "png" });
+    out.screenshotsDiffer = !Buffer.from(shot1).equals(Buffer.from(shot2));
+    out.screenshotBytes = [shot1.length, shot2.length];
+    // The redraw rate over the sampling, without screenshots (which stall it).
+    const first = JSON.parse(await read());
+    const end = Date.now() + seconds * 1000;
+    while (Date.now() < end) {
+      out.samples.push(JSON.parse(await read()));
+      await sleep(250);
+    }
+    const last = JSON.parse(await read());
+    out.samples.push(last);
+    out.frames = last.frames - first.frames;
+    out.fps = (1000 * out.frames) / (last.now - first.now);
+    if (screenshotPath) {
+      await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
+      console.log("screenshot saved: " + screenshotPath);
+    }
+    await page.close();
+  } finally {
+    await browser.close();
+  }
+  writeFileSync(outPath, JSON.stringify(out));
+  console.log(`collected ${out.samples.length} samples, ${out.fps.toFixed(1)} redraws/s, page loaded and ` +
+    `plotting in ${out.loadMs} ms`);
+}
+
+function check(outPath, descPath, slaveRec, masterRec) {
+  const got = JSON.parse(readFileSync(outPath, "utf8"));
+  const root = loadRoot(descPath);
+  const slaveStates = bySeq(samples(readRecording(root, slaveRec), "state_sent"));
+  const masterCommands = bySeq(samples(readRecording(root, masterRec), "command_sent"));
+  let ok = true;
+  const verdict = (pass, what) => {
+    console.log((pass ? "ok   " : "FAIL ") + what);
+    if (!pass) ok = false;
+    return pass;
+  };
+  verdict(got.consoleErrors.length === 0, `no console errors (${got.consoleErrors.length})` +
+    (got.consoleErrors.length ? ": " + got.consoleErrors.slice(0, 3).join(" | ") : ""));
+  verdict(got.pageErrors.length === 0, `no page errors (${got.pageErrors.length})` +
+    (got.pageErrors.length ? ": " + got.pageErrors.slice(0, 3).join(" | ") : ""));
+  verdict(got.failedRequests.length === 0 && got.blockedRequests.length === 0,
+    `every request the page made was to the view and succeeded (failed: ${got.failedRequests.join(", ") || "none"}; ` +
+    `elsewhere: ${got.blockedRequests.join(", ") || "none"})`);
+  verdict(got.screenshotsDiffer === true, `two screenshots of the plots 1 s apart differ (${got.screenshotBytes.join(" and ")} bytes)`);
+  verdict(got.fps >= 20, `${got.fps.toFixed(1)} redraws per second (>= 20)`);
+  const s = got.samples;
+  verdict(s.every((x) => x.decodeErrors === 0), "the page decoded every message");
+  verdict(s.every((x) => x.connections === 1), "one connection, never lost");
+
+  const STATE_FIELDS = { position_m: "position_m", velocity_mps: "velocity_mps", acceleration_mps2: "acceleration_mps2",
+    measured_force_n: "measured_force_n", desired_force_n: "desired_force_n", control_force_n: "control_force_n" };
+  let matched = 0, differ = 0, missing = 0, firstBad = null, seqs = new Set();
+  for (const x of s) {
+    const st = x.last.state;
+    if (!st) { missing++; continue; }
+    seqs.add(st.seq);
+    const rec = slaveStates.get(st.stream_id + "/" + st.seq);
+    if (!rec) { missing++; firstBad = firstBad || { page: st, recorded: null }; continue; }
+    let same = rec.stamp_ns === st.stamp_ns && rec.status.replace(/^STATUS_/, "") === st.status &&
+      String(rec.command_seq) === String(st.command_seq);
+    for (const [pageKey, recKey] of Object.entries(STATE_FIELDS)) same = same && rec[recKey] === st[pageKey];
+    if (same) matched++;
+    else { differ++; firstBad = firstBad || { page: st, recorded: rec }; }
+  }
+  verdict(missing === 0 && differ === 0 && matched > 0, `the page's last plotted state is the slave's recorded ` +
+    `sample at that stamp, value for value: ${matched} of ${s.length} samples (${differ} differ, ${missing} not found)`) ||
+    console.log(JSON.stringify(firstBad));
+  verdict(seqs.size >= s.length / 2, `the last state moves on (${seqs.size} distinct seqs in ${s.length} samples)`);
+  let cmdOk = 0, cmdBad = 0;
+  for (const x of s) {
+    const c = x.last.command;
+    if (!c) continue;
+    const rec = masterCommands.get(c.stream_id + "/" + c.seq);
+    if (rec && rec.stamp_ns === c.stamp_ns && rec.force_n === c.force_n) cmdOk++;
+    else cmdBad++;
+  }
+  verdict(cmdOk > 0 && cmdBad === 0, `the last operator force Fh is the master's recorded command (${cmdOk} match, ${cmdBad} not)`);
+  console.log(ok ? "browser_test: all checks passed" : "browser_test: FAILED");
+  return ok;
+}
