@@ -196,11 +196,28 @@ SweepOutcome analyze_live(const LiveRun& run, double divergence_speed_mps, doubl
 // Live: one point after another through master, netem and slave processes.
 bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experiment& e,
                      const SweepTable& table, SweepStore& store, ProgressPrinter& progress,
-                     const std::string& out_dir, const LiveSettings& base) {
+                     const std::string& out_dir, const LiveSettings& base,
+                     std::optional<int> view_port) {
+  // The view first, in a group of its own: every point has netem between
+  // DOMAIN and DOMAIN + 1, so one view serves them all, up across the points.
+  ProcessGroup view_group;
+  if (view_port && !pending.empty()) {
+    ViewSettings view;
+    view.port = *view_port;
+    view.master_domain = base.domain_id;
+    view.slave_domain = base.domain_id + 1;
+    view.secure_dir = base.secure_dir;
+    view.log_path = (fs::path(out_dir) / "view.log").string();
+    view.stats_json = (fs::path(out_dir) / "view.json").string();
+    const ViewAddress address = start_view(view, view_group);
+    std::cout << "\nview: " << address.http_url << " (Foxglove: " << address.ws_url << ")\n"
+              << std::endl;
+  }
   ProcessGroup group;
   for (const SweepPoint* p : pending) {
     LiveSettings settings = base;
     settings.link = p->link ? *p->link : link_impairments(p->scenario, std::nullopt, std::nullopt);
+    settings.status_label = p->key;
     std::string folder = std::to_string(p->index) + "-" + p->key;
     for (char& c : folder) {
       if (c == '|' || c == '=' || c == '/') c = '_';
@@ -219,6 +236,7 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
     progress.finished_one();
     progress.show(true);
   }
+  if (view_port && !pending.empty()) stop_view(view_group);
   return true;
 }
 
@@ -257,7 +275,13 @@ int run_sweep_command(int argc, char** argv) {
       "offline: bypass the safety path (validators, safe hold); such points have their "
       "own digests, so OUT never mixes them with default ones")(
       "no-plot", "skip the figures (and the report's figures)")("passivity", po::value(&passivity),
-                                                                passivity_help.c_str());
+                                                                passivity_help.c_str())(
+      "view", po::value<int>()->implicit_value(8765),
+      "--live: serve live plots of the points as they run: ffteleop-view on port PORT of "
+      "127.0.0.1 (8765 when no PORT is given, 0: any free port), one for the whole sweep")(
+      "mcap", po::bool_switch(&live_settings.mcap),
+      "--live: after each point, run.mcap from its recordings in its folder (Foxglove)")(
+      "no-status", "--live: no status line per point (by default one on a terminal)");
   po::options_description hidden;
   hidden.add_options()("experiment", po::value(&file));
   po::options_description all;
@@ -279,6 +303,18 @@ int run_sweep_command(int argc, char** argv) {
   if (!live && (live_settings.rt || vm["domain"].as<int>() != 0)) {
     throw po::error("--rt and --domain apply to --live sweeps only");
   }
+  if (!live && (vm.count("view") || live_settings.mcap || vm.count("no-status"))) {
+    throw po::error("--view, --mcap and --no-status apply to --live sweeps only");
+  }
+  std::optional<int> view_port;
+  if (vm.count("view")) {
+    view_port = vm["view"].as<int>();
+    if (*view_port < 0 || *view_port > 65535) throw po::error("--view: a port is 0-65535");
+  }
+  if (live_settings.mcap && !mcap_export_available()) {
+    throw po::error("--mcap: this build has no MCAP export");
+  }
+  live_settings.status = live && vm.count("no-status") == 0 && isatty(STDERR_FILENO) == 1;
 
   Experiment experiment = load_experiment(file);
   std::vector<std::string> methods;
@@ -343,7 +379,8 @@ int run_sweep_command(int argc, char** argv) {
   ProgressPrinter progress(points.size(), points.size() - pending.size());
   progress.show(true);
   const bool complete =
-      live ? run_live_points(pending, experiment, table, store, progress, out_dir, live_settings)
+      live ? run_live_points(pending, experiment, table, store, progress, out_dir, live_settings,
+                             view_port)
            : run_offline_points(pending, experiment, table, store, progress,
                                 std::min<unsigned>(jobs, std::max<std::size_t>(pending.size(), 1)));
   progress.end();

@@ -52,7 +52,9 @@ struct RunStatus::Impl {
 
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::StateReader> states;
+  std::unique_ptr<dds::NetemStatsReader> netem_stats;  // with netem only
   std::array<dds::Received<SlaveState>, 16> buffer;
+  std::array<dds::Received<dds::NetemStatsSample>, 8> stats_buffer;
   StatusSnapshot snapshot;
   std::int64_t latest_reception_ns = 0;
 
@@ -83,6 +85,15 @@ struct RunStatus::Impl {
       participant.reset();
       snapshot.watching = false;
       say_once(std::string("no DDS reader (") + e.what() + ")");
+      return;
+    }
+    if (!settings.netem) return;
+    try {
+      netem_stats = std::make_unique<dds::NetemStatsReader>(*participant);
+    } catch (const dds::DdsError& e) {
+      snapshot.netem = false;
+      std::fprintf(out, "\rstatus: no netem statistics (%s)\x1b[K\n", e.what());
+      std::fflush(out);
     }
   }
 
@@ -103,6 +114,18 @@ struct RunStatus::Impl {
         latest_reception_ns = r.reception_stamp_ns;
       }
       if (n < buffer.size()) break;
+    }
+    if (!netem_stats) return;
+    for (;;) {
+      const std::size_t n = netem_stats->take(stats_buffer);
+      for (std::size_t i = 0; i < n; ++i) {
+        const dds::Received<dds::NetemStatsSample>& r = stats_buffer[i];
+        if (!r.wire_valid) continue;
+        (r.sample.direction == dds::NetemDirection::kForward ? snapshot.netem_forward_drops
+                                                             : snapshot.netem_backward_drops) =
+            r.sample.dropped;
+      }
+      if (n < stats_buffer.size()) break;
     }
   }
 
@@ -140,6 +163,7 @@ struct RunStatus::Impl {
     draw();
     std::fputc('\n', out);
     std::fflush(out);
+    netem_stats.reset();
     states.reset();
     participant.reset();
   }
@@ -151,6 +175,7 @@ RunStatus::RunStatus(const RunStatusSettings& settings, std::FILE* out)
   impl_->out = out;
   impl_->snapshot.label = settings.label;
   impl_->snapshot.duration_s = settings.duration_s;
+  impl_->snapshot.netem = settings.netem;
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
 }
 
