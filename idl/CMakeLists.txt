@@ -5,6 +5,7 @@ set(FFTELEOP_PROTOS
   recording.proto
   netem.proto
   experiment.proto
+  view.proto
 )
 
 # Generated into <build>/generated/idl so that code includes "idl/<name>.pb.h";

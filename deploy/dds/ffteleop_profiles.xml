@@ -510,6 +510,56 @@
     </data_reader>
 
     <!--
+      ffteleop-view's readers (docs/view.md "Channels"): a watcher, not a
+      control loop. They match the stream writers (BEST_EFFORT, VOLATILE,
+      liveliness AUTOMATIC with the default infinite lease, which every
+      offered lease satisfies) and ask for NO deadline, so a paused master or
+      slave reports nothing here. KEEP_LAST 8: the view takes samples in the
+      data-available callback, and a burst between two callbacks (netem
+      releasing several at once) keeps up to 8 of them. data_sharing OFF, as
+      for the streams.
+    -->
+    <data_reader profile_name="ffteleop_view_command_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <data_reader profile_name="ffteleop_view_state_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <!--
       ffteleop/operator_force (docs/operator-sources.md): a haptic device's
       driver -> ffteleop-master with operator device. The streams' QoS
       (BEST_EFFORT, VOLATILE, liveliness 50 ms, data sharing off, synchronous

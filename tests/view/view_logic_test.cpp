@@ -1,0 +1,234 @@
+// ffteleop-view's pure logic (docs/view.md "Channels"): topics, channel specs
+// and their schemas, /link delays, the command line's checks, the ready line
+// and the --stats-json text. No DDS, no server.
+#include <google/protobuf/descriptor.pb.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <boost/program_options/errors.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "view/channels.hpp"
+#include "view/link_delay.hpp"
+#include "view/stats_json.hpp"
+#include "view/view_options.hpp"
+
+namespace ffteleop::view {
+namespace {
+
+TEST(ViewChannels, TopicsPerSide) {
+  EXPECT_EQ(stream_topic(Side::kMaster, Stream::kCommand), "/master/command");
+  EXPECT_EQ(stream_topic(Side::kMaster, Stream::kState), "/master/state");
+  EXPECT_EQ(stream_topic(Side::kSlave, Stream::kCommand), "/slave/command");
+  EXPECT_EQ(stream_topic(Side::kSlave, Stream::kState), "/slave/state");
+  EXPECT_EQ(stream_topic(Side::kOnly, Stream::kCommand), "/command");
+  EXPECT_EQ(stream_topic(Side::kOnly, Stream::kState), "/state");
+}
+
+TEST(ViewChannels, WhatCrossesTheLink) {
+  EXPECT_FALSE(crosses_link(Side::kMaster, Stream::kCommand));  // fresh from the master
+  EXPECT_TRUE(crosses_link(Side::kMaster, Stream::kState));     // through netem
+  EXPECT_TRUE(crosses_link(Side::kSlave, Stream::kCommand));    // through netem
+  EXPECT_FALSE(crosses_link(Side::kSlave, Stream::kState));     // fresh from the slave
+  EXPECT_TRUE(crosses_link(Side::kOnly, Stream::kCommand));
+  EXPECT_TRUE(crosses_link(Side::kOnly, Stream::kState));
+}
+
+std::vector<std::string> topics(const std::vector<ChannelSpec>& specs) {
+  std::vector<std::string> out;
+  for (const auto& s : specs) out.push_back(s.topic);
+  return out;
+}
+
+TEST(ViewChannels, TwoDomainsAndOne) {
+  EXPECT_EQ(topics(make_channel_specs(true)),
+            (std::vector<std::string>{"/master/command", "/master/state", "/slave/command",
+                                      "/slave/state", "/link", "/netem/stats"}));
+  EXPECT_EQ(topics(make_channel_specs(false)),
+            (std::vector<std::string>{"/command", "/state", "/link", "/netem/stats"}));
+}
+
+TEST(ViewChannels, SpecsHaveUniqueIdsAndParsableSchemas) {
+  for (const bool two : {true, false}) {
+    std::set<ChannelId> ids;
+    for (const ChannelSpec& s : make_channel_specs(two)) {
+      EXPECT_GT(s.id, 0u);
+      EXPECT_LE(s.id, channel_id::kMax);
+      EXPECT_TRUE(ids.insert(s.id).second) << s.topic;
+      EXPECT_EQ(s.encoding, "protobuf");
+      EXPECT_EQ(s.schema_encoding, "protobuf");
+      google::protobuf::FileDescriptorSet set;
+      ASSERT_TRUE(set.ParseFromString(s.schema)) << s.topic;
+      ASSERT_GT(set.file_size(), 0) << s.topic;
+      // The message is defined in the last file (dependencies come first).
+      const auto& file = set.file(set.file_size() - 1);
+      bool found = false;
+      for (const auto& m : file.message_type()) {
+        found = found || file.package() + "." + m.name() == s.schema_name;
+      }
+      EXPECT_TRUE(found) << s.topic << " " << s.schema_name;
+      EXPECT_EQ(stream_channel(Side::kOnly, Stream::kState) == s.id, s.topic == "/state");
+    }
+  }
+  const auto specs = make_channel_specs(true);
+  EXPECT_EQ(specs[0].schema_name, "ffteleop.record.ForceCommand");
+  EXPECT_EQ(specs[3].schema_name, "ffteleop.record.SlaveState");
+  EXPECT_EQ(specs[4].schema_name, "ffteleop.view.LinkDelay");
+  EXPECT_EQ(specs[5].schema_name, "ffteleop.view.NetemStats");
+}
+
+TEST(ViewLinkDelay, CommandOneWay) {
+  ForceCommand c;
+  c.seq = 7;
+  c.stamp_ns = 1'000'000'000;
+  c.stream_id = 42;
+  LinkDelay d;
+  d.set_round_trip_s(9.0);  // reused message: cleared
+  fill_link_delay(c, 1'012'500'000, 3, d);
+  EXPECT_EQ(d.direction(), LINK_FORWARD);
+  EXPECT_EQ(d.seq(), 7u);
+  EXPECT_EQ(d.stamp_ns(), 1'000'000'000);
+  EXPECT_EQ(d.reception_stamp_ns(), 1'012'500'000);
+  EXPECT_EQ(d.stream_id(), 42u);
+  EXPECT_EQ(d.domain(), 3);
+  EXPECT_NEAR(d.one_way_delay_s(), 0.0125, 1e-12);
+  EXPECT_FALSE(d.has_round_trip_s());
+}
+
+TEST(ViewLinkDelay, StateRoundTripOnceACommandWasApplied) {
+  SlaveState s;
+  s.seq = 100;
+  s.stamp_ns = 2'000'000'000;
+  s.command_seq = 90;
+  s.command_stamp_ns = 1'900'000'000;
+  LinkDelay d;
+  fill_link_delay(s, 2'050'000'000, 0, d);
+  EXPECT_EQ(d.direction(), LINK_BACKWARD);
+  EXPECT_NEAR(d.one_way_delay_s(), 0.05, 1e-12);
+  ASSERT_TRUE(d.has_round_trip_s());
+  EXPECT_NEAR(d.round_trip_s(), 0.15, 1e-12);
+  EXPECT_EQ(d.command_seq(), 90u);
+
+  s.command_stamp_ns = 0;  // no command applied yet
+  fill_link_delay(s, 2'050'000'000, 0, d);
+  EXPECT_FALSE(d.has_round_trip_s());
+  EXPECT_FALSE(round_trip_s(s, 5).has_value());
+}
+
+TEST(ViewLinkDelay, ClocksOutOfStepGiveNegativeDelays) {
+  EXPECT_NEAR(seconds_between(2'000'000'000, 1'999'000'000), -0.001, 1e-12);
+}
+
+TEST(ViewOptionsChecks, ReadyLine) {
+  EXPECT_EQ(ready_line("127.0.0.1", 8765),
+            "ffteleop-view: http://127.0.0.1:8765/ (Foxglove WebSocket ws://127.0.0.1:8765)");
+  EXPECT_EQ(ready_line("::1", 9000),
+            "ffteleop-view: http://[::1]:9000/ (Foxglove WebSocket ws://[::1]:9000)");
+}
+
+TEST(ViewOptionsChecks, BindAddress) {
+  EXPECT_FALSE(bind_problem("127.0.0.1"));
+  EXPECT_FALSE(bind_problem("0.0.0.0"));
+  EXPECT_FALSE(bind_problem("::1"));
+  const auto p = bind_problem("localhost");
+  ASSERT_TRUE(p);
+  EXPECT_NE(p->find("--bind localhost: not an IP address"), std::string::npos) << *p;
+  EXPECT_TRUE(bind_problem("300.1.1.1"));
+  EXPECT_TRUE(is_loopback("127.0.0.1"));
+  EXPECT_TRUE(is_loopback("::1"));
+  EXPECT_FALSE(is_loopback("0.0.0.0"));
+}
+
+class ScratchDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        std::filesystem::temp_directory_path() / ("view_logic_test_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ScratchDir, WebRootNeedsIndexHtml) {
+  const auto p = web_root_problem(dir_.string());
+  ASSERT_TRUE(p);
+  EXPECT_NE(p->find((dir_ / "index.html").string()), std::string::npos) << *p;
+  EXPECT_NE(p->find("deploy/build.sh"), std::string::npos) << *p;
+  std::ofstream(dir_ / "index.html") << "<!doctype html>";
+  EXPECT_FALSE(web_root_problem(dir_.string()));
+}
+
+// parse() with these arguments after the program name.
+bool parse(ViewOptions& o, std::vector<std::string> args) {
+  args.insert(args.begin(), "ffteleop-view");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return o.parse(static_cast<int>(argv.size()), argv.data());
+}
+
+std::string parse_error(std::vector<std::string> args) {
+  ViewOptions o;
+  try {
+    parse(o, std::move(args));
+  } catch (const boost::program_options::error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(ScratchDir, ParsesAndRefuses) {
+  std::ofstream(dir_ / "index.html") << "<!doctype html>";
+  const std::string root = dir_.string();
+  ViewOptions o;
+  ASSERT_TRUE(parse(o, {"--domain", "5", "--slave-domain", "6", "--port", "0", "--web-root", root,
+                        "--duration", "1.5"}));
+  EXPECT_EQ(o.domain, 5);
+  ASSERT_TRUE(o.slave_domain);
+  EXPECT_EQ(*o.slave_domain, 6);
+  EXPECT_EQ(o.port, 0);
+  EXPECT_EQ(o.bind_address, "127.0.0.1");
+  EXPECT_EQ(o.network.identity, "view");
+  ViewOptions one;
+  ASSERT_TRUE(parse(one, {"--web-root", root}));
+  EXPECT_FALSE(one.slave_domain);
+  EXPECT_EQ(one.port, 8765);
+
+  EXPECT_NE(parse_error({"--web-root", root, "--port", "65536"}).find("--port 65536: expected"),
+            std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", root, "--port", "-1"}).find("--port -1"), std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", root, "--port", "http"}), "");
+  EXPECT_NE(parse_error({"--web-root", root, "--bind", "example.org"}).find("not an IP address"),
+            std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", root, "--domain", "3", "--slave-domain", "3"})
+                .find("--slave-domain must differ"),
+            std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", root, "--domain", "233"}).find("--domain 233"),
+            std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", root, "--duration", "-1"}).find("--duration"),
+            std::string::npos);
+  EXPECT_NE(parse_error({"--web-root", (dir_ / "none").string()}).find("index.html"),
+            std::string::npos);
+}
+
+TEST(ViewStatsJson, NamesEveryCounter) {
+  ServerStats s;
+  s.messages_sent = 12;
+  const std::string j =
+      stats_json({{4, "/slave/state", 10, 10, 1, 1}, {7, "/link", 3, 3, 0, 0}}, s, 15, 2.5);
+  EXPECT_NE(j.find("\"/slave/state\": {\"id\": 4, \"received\": 10, \"published\": 10, "
+                   "\"rejected\": 1, \"matched\": 1}"),
+            std::string::npos)
+      << j;
+  EXPECT_NE(j.find("\"messages_sent\": 12"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"stop_signal\": 15"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"run_s\": 2.5"), std::string::npos) << j;
+}
+
+}  // namespace
+}  // namespace ffteleop::view
