@@ -101,9 +101,6 @@ int run_run_command(int argc, char** argv) {
         link_impairments(scenario, given("netem-forward"), given("netem-backward"));
   }
 
-  if (settings.live.mcap && !mcap_export_available()) {
-    throw po::error("--mcap: this build has no MCAP export");
-  }
   settings.live.status = vm.count("no-status") == 0 && isatty(STDERR_FILENO) == 1;
 
   // The view first, in a group of its own: it stays up across the runs (each

@@ -311,9 +311,6 @@ int run_sweep_command(int argc, char** argv) {
     view_port = vm["view"].as<int>();
     if (*view_port < 0 || *view_port > 65535) throw po::error("--view: a port is 0-65535");
   }
-  if (live_settings.mcap && !mcap_export_available()) {
-    throw po::error("--mcap: this build has no MCAP export");
-  }
   live_settings.status = live && vm.count("no-status") == 0 && isatty(STDERR_FILENO) == 1;
 
   Experiment experiment = load_experiment(file);

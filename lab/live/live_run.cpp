@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "common/edge/config/scenario_io.hpp"
+#include "lab/export/recording_export.hpp"
 #include "lab/live/run_status.hpp"
 
 namespace ffteleop {
@@ -20,22 +21,13 @@ std::string sibling_executable(const std::string& name) {
   return name;  // from PATH
 }
 
-bool mcap_export_available() { return false; }
-
 namespace {
-
-void export_run_mcap(const LiveRun&, const std::string&) {
-  throw std::runtime_error("this build has no MCAP export");
-}
 
 void write_run_mcap(const LiveRun& run, const fs::path& dir) {
   const std::string path = (dir / "run.mcap").string();
-  if (!mcap_export_available()) {
-    std::cerr << "mcap: not written: this build has no MCAP export" << std::endl;
-    return;
-  }
   try {
-    export_run_mcap(run, path);
+    const ExportSummary summary = export_mcap({run.slave_recording, run.master_recording}, path);
+    for (const std::string& w : summary.warnings) std::cerr << "mcap: warning: " << w << "\n";
     std::cout << "mcap: " << path << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "mcap: " << path << " not written: " << e.what()

@@ -61,9 +61,6 @@ ViewAddress start_view(const ViewSettings& settings, ProcessGroup& group);
 // Stops the view; a non-zero exit is reported on stderr (the runs are kept).
 void stop_view(ProcessGroup& group);
 
-// True when this build has the MCAP export (lab/export/recording_export.hpp).
-bool mcap_export_available();
-
 // `ffteleop-view` etc. beside `ffteleop` (build/bin, <prefix>/bin), else the name (PATH).
 std::string sibling_executable(const std::string& name);
 
