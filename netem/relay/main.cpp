@@ -10,7 +10,11 @@
 //    and its traces are read and parsed on a thread of their own, so that a
 //    slow file never stalls forwarding;
 //  * SIGINT, SIGTERM and SIGHUP (a closed terminal) stop it, printing the
-//    statistics (also every few seconds).
+//    statistics (also every few seconds);
+//  * once a second (--publish-stats-s) a timer of the same thread publishes
+//    both directions' statistics on ffteleop/netem_stats on the master-side
+//    domain, for viewers (docs/interfaces.md); the write only queues the
+//    sample (an asynchronous writer), never on the release path.
 // With --rt/--cpu, only the forwarding thread is made SCHED_FIFO and pinned,
 // once both participants (and so Fast DDS's threads) exist; its notices go
 // through a live::NoticeQueue, printed by a thread of its own
@@ -28,6 +32,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/program_options.hpp>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <functional>
@@ -43,6 +48,7 @@
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/live/loop_program.hpp"
 #include "common/edge/rt/realtime.hpp"
+#include "common/edge/rt/stream_id.hpp"
 #include "netem/engine/netem_links.hpp"
 #include "netem/relay/relay_config.hpp"
 #include "netem/relay/relay_link.hpp"
@@ -194,6 +200,7 @@ struct NetemOptions {
   std::string dds_profiles;
   std::string stats_json_path;
   double stats_interval_s = 5.0;
+  double publish_stats_s = 1.0;
   double duration_s = 0.0;
   int wait_for_slave_ms = 0;
   rt::RtOptions rt;
@@ -223,8 +230,11 @@ struct NetemOptions {
                                          "DDS domain of the slave side")(
         "dds-profiles", po::value(&dds_profiles), "Fast DDS XML profiles file")(
         "stats-interval-s", po::value(&stats_interval_s)->default_value(stats_interval_s),
-        "print statistics this often (0: only at exit)")("stats-json", po::value(&stats_json_path),
-                                                         "write the final statistics as JSON here")(
+        "print statistics this often (0: only at exit)")(
+        "publish-stats-s", po::value(&publish_stats_s)->default_value(publish_stats_s),
+        "publish both directions' statistics on DDS topic ffteleop/netem_stats (master-side "
+        "domain) this often (0: never)")("stats-json", po::value(&stats_json_path),
+                                         "write the final statistics as JSON here")(
         "duration", po::value(&duration_s)->default_value(duration_s),
         "stop after this many seconds of forwarding (0: until SIGINT/SIGTERM)")(
         "wait-for-slave-ms", po::value(&wait_for_slave_ms)->default_value(wait_for_slave_ms),
@@ -246,6 +256,9 @@ struct NetemOptions {
                       std::to_string(master_domain) + "), or samples would bypass netem");
     }
     if (stats_interval_s < 0) throw po::error("--stats-interval-s must be >= 0");
+    if (!(publish_stats_s >= 0) || publish_stats_s > 3600) {
+      throw po::error("--publish-stats-s must be from 0 to 3600");
+    }
     if (duration_s < 0) throw po::error("--duration must be >= 0");
     if (wait_for_slave_ms < 0) throw po::error("--wait-for-slave-ms must be >= 0");
     if (const std::string e = rt.dds_priority_error(); !e.empty()) throw po::error(e);
@@ -260,17 +273,23 @@ Schedule schedule_of(const std::optional<DirectionImpairment>& d) {
   return d ? d->schedule : Schedule{};
 }
 
+std::string text_of(const std::optional<DirectionImpairment>& d) { return d ? d->text : ""; }
+
 // One direction: the pure RelayLink plus its DDS reader, writer and timer.
 template <typename Sample, typename Reader, typename Writer>
 class Direction {
  public:
-  Direction(std::string name, asio::io_context& io, std::int64_t start_ns, const Schedule& schedule,
+  Direction(std::string name, dds::NetemDirection direction, asio::io_context& io,
+            std::int64_t start_ns, const std::optional<DirectionImpairment>& impairment,
             std::size_t wire_bytes)
       : name_(std::move(name)),
         io_(io),
         start_ns_(start_ns),
-        link_(ImpairmentEngine(schedule), wire_bytes),
-        timer_(io) {}
+        link_(ImpairmentEngine(schedule_of(impairment)), wire_bytes),
+        timer_(io) {
+    published_.direction = direction;
+    (void)published_.set_spec(text_of(impairment));
+  }
 
   void connect(Reader& reader, Writer& writer) {
     reader_ = &reader;
@@ -282,13 +301,26 @@ class Direction {
     if (!drain_posted_.exchange(true)) asio::post(io_, [this] { drain(); });
   }
 
-  void change(const Schedule& schedule) {
-    link_.change(schedule);
+  void change(const DirectionImpairment& impairment) {
+    link_.change(impairment.schedule);
+    (void)published_.set_spec(impairment.text);
     release();  // the spec may have no delay any more
   }
 
   std::string line() { return stats_line(name_, link_.stats(), link_.in_flight()); }
   std::string json() { return stats_json(link_.stats(), link_.in_flight()); }
+
+  // This direction's ffteleop/netem_stats sample now, with the publication's
+  // identity; no allocation (a fixed-size sample kept here).
+  const dds::NetemStatsSample& stats_sample(std::uint64_t stream_id, std::uint64_t seq,
+                                            std::int64_t stamp_ns) {
+    published_.stream_id = stream_id;
+    published_.seq = seq;
+    published_.stamp_ns = stamp_ns;
+    published_.elapsed_ns = now_ns();
+    fill_stats_sample(link_.stats(), link_.in_flight(), published_);
+    return published_;
+  }
 
  private:
   std::int64_t now_ns() const { return rt::monotonic_ns() - start_ns_; }
@@ -335,6 +367,7 @@ class Direction {
   std::int64_t armed_ns_ = 0;
   std::uint64_t generation_ = 0;
   std::array<dds::Received<Sample>, 64> batch_;
+  dds::NetemStatsSample published_;
 };
 
 using CommandDirection = Direction<ForceCommand, dds::CommandReader, dds::CommandWriter>;
@@ -373,10 +406,10 @@ int run(int argc, char** argv) {
 
   asio::io_context io(1);
   const std::int64_t start_ns = rt::monotonic_ns();
-  CommandDirection forward("forward", io, start_ns, schedule_of(options.impairments.forward),
-                           kForceCommandWireBytes);
-  StateDirection backward("backward", io, start_ns, schedule_of(options.impairments.backward),
-                          kSlaveStateWireBytes);
+  CommandDirection forward("forward", dds::NetemDirection::kForward, io, start_ns,
+                           options.impairments.forward, kForceCommandWireBytes);
+  StateDirection backward("backward", dds::NetemDirection::kBackward, io, start_ns,
+                          options.impairments.backward, kSlaveStateWireBytes);
   std::cerr << "ffteleop-netem: forward (commands, domain " << options.master_domain << " -> "
             << options.slave_domain << "): '"
             << (options.impairments.forward ? options.impairments.forward->text : "") << "'\n"
@@ -399,6 +432,20 @@ int run(int argc, char** argv) {
                                 [&forward] { forward.on_data_available(); });
   forward.connect(command_in, command_out);
   backward.connect(state_in, state_out);
+  // ffteleop/netem_stats where a viewer or `ffteleop run` watches. Never
+  // fatal: a PKI whose netem identity may not publish it, or a profiles file
+  // without the profile, costs the statistics only.
+  std::unique_ptr<dds::NetemStatsWriter> stats_writer;
+  if (options.publish_stats_s > 0) {
+    try {
+      stats_writer = std::make_unique<dds::NetemStatsWriter>(master_side);
+    } catch (const std::exception& e) {
+      std::cerr << "ffteleop-netem: not publishing ffteleop/netem_stats: " << e.what() << std::endl;
+    }
+  }
+  const std::uint64_t stats_stream_id = draw_stream_id();
+  std::uint64_t stats_published = 0;       // publications (both directions each)
+  std::uint64_t stats_write_failures = 0;  // samples the writer refused
   std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain << "; forwarding"
             << std::endl;
 
@@ -412,8 +459,8 @@ int run(int argc, char** argv) {
   Reloader reloader(
       io, options.config_path,
       [&](const RelayImpairments& update) {
-        if (update.forward) forward.change(update.forward->schedule);
-        if (update.backward) backward.change(update.backward->schedule);
+        if (update.forward) forward.change(*update.forward);
+        if (update.backward) backward.change(*update.backward);
       },
       program.notices());
   asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
@@ -446,6 +493,38 @@ int run(int argc, char** argv) {
     });
   };
   arm_stats();
+  // Publishing: on this thread, between releases, on absolute instants (no
+  // drift). A refused write is reported once, then only counted.
+  asio::steady_timer publish_timer(io);
+  const auto publish_period = std::chrono::nanoseconds(
+      static_cast<std::int64_t>(std::llround(options.publish_stats_s * 1e9)));
+  auto publish_stats = [&] {
+    ++stats_published;
+    const std::int64_t stamp = rt::realtime_ns();
+    bool ok = stats_writer->write(forward.stats_sample(stats_stream_id, stats_published, stamp));
+    ok = stats_writer->write(backward.stats_sample(stats_stream_id, stats_published, stamp)) && ok;
+    if (ok) return;
+    if (stats_write_failures++ == 0) {
+      program.notices().push(
+          "ffteleop/netem_stats: a write was refused (reported once; counted in --stats-json)");
+    }
+  };
+  std::function<void()> arm_publish = [&] {
+    // After a stall, the next one a period from now rather than a burst.
+    const auto now = asio::steady_timer::clock_type::now();
+    const auto next = publish_timer.expiry() + publish_period;
+    publish_timer.expires_at(next > now ? next : now + publish_period);
+    publish_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      publish_stats();
+      arm_publish();
+    });
+  };
+  if (stats_writer) {
+    publish_timer.expires_at(asio::steady_timer::clock_type::now());
+    publish_stats();  // the specs at once, every counter 0 (seq 1)
+    arm_publish();
+  }
   asio::steady_timer end_timer(io);
   if (options.duration_s > 0) {
     end_timer.expires_after(
@@ -469,7 +548,10 @@ int run(int argc, char** argv) {
   if (!options.stats_json_path.empty()) {
     std::ofstream json(options.stats_json_path);
     json << "{\"forward\": " << forward.json() << ", \"backward\": " << backward.json()
-         << ", \"stop_signal\": " << stop_signal << "}\n";
+         << ", \"netem_stats\": {\"publishing\": " << (stats_writer ? "true" : "false")
+         << ", \"stream_id\": " << stats_stream_id << ", \"published\": " << stats_published
+         << ", \"write_failures\": " << stats_write_failures
+         << "}, \"stop_signal\": " << stop_signal << "}\n";  // stop_signal stays last
     if (!json) {
       std::cerr << "ffteleop-netem: cannot write " << options.stats_json_path << "\n";
       return 1;

@@ -1,6 +1,7 @@
 #include "netem/relay/relay_stats.hpp"
 
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 namespace ffteleop::netem {
@@ -26,6 +27,10 @@ Summary summarize(const DelayHistogram& h, double scale) {
   return {number(as_double(h.quantile_ns(0.5)), scale),
           number(as_double(h.quantile_ns(0.99)), scale), number(as_double(h.max_ns()), scale),
           number(h.mean_ns(), scale)};
+}
+
+double scaled_or_nan(std::optional<std::int64_t> v, double scale) {
+  return v ? static_cast<double>(*v) * scale : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -67,6 +72,23 @@ std::string stats_json(const RelayLinkStats& s, std::size_t in_flight) {
          "}, \"release_error_us\": {\"p50\": " + late.p50 + ", \"p99\": " + late.p99 +
          ", \"max\": " + late.max + ", \"mean\": " + late.mean +
          ", \"count\": " + count(s.release_error.count()) + "}}";
+}
+
+void fill_stats_sample(const RelayLinkStats& s, std::size_t in_flight, dds::NetemStatsSample& out) {
+  out.samples_in = s.engine.samples;
+  out.forwarded = s.forwarded;
+  out.dropped = s.engine.dropped;
+  out.over_limit = s.engine.over_limit;
+  out.duplicated = s.engine.duplicated;
+  out.reordered = s.engine.reordered;
+  out.write_failures = s.write_failures;
+  out.in_flight = in_flight;
+  out.max_in_flight = s.max_in_flight;
+  out.delay_count = s.added_delay.count();
+  out.added_delay_p50_ms = scaled_or_nan(s.added_delay.quantile_ns(0.5), 1e-6);
+  out.added_delay_p99_ms = scaled_or_nan(s.added_delay.quantile_ns(0.99), 1e-6);
+  out.added_delay_max_ms = scaled_or_nan(s.added_delay.max_ns(), 1e-6);
+  out.release_late_p99_us = scaled_or_nan(s.release_error.quantile_ns(0.99), 1e-3);
 }
 
 }  // namespace ffteleop::netem

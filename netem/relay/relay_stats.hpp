@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "common/edge/dds/netem_stats_sample.hpp"
 #include "netem/relay/relay_link.hpp"
 
 namespace ffteleop::netem {
@@ -16,5 +17,12 @@ std::string stats_line(const std::string& direction, const RelayLinkStats& stats
 
 // {"samples": ..., "over_limit": ..., "added_delay_ms": {"p50": ...}, "release_error_us": {...}}
 std::string stats_json(const RelayLinkStats& stats, std::size_t in_flight);
+
+// The counters and delay figures of a direction into `out` (ffteleop/netem_stats,
+// idl/ffteleop.idl): the same numbers as stats_json(), over the run so far;
+// the delay quantiles NaN while no copy was released. Leaves the identity,
+// stamps, direction and spec to the caller. Allocates nothing.
+void fill_stats_sample(const RelayLinkStats& stats, std::size_t in_flight,
+                       dds::NetemStatsSample& out);
 
 }  // namespace ffteleop::netem

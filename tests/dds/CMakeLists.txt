@@ -43,3 +43,12 @@ target_include_directories(netem_stats_dds_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT
 target_link_libraries(netem_stats_dds_test PRIVATE ffteleop_dds fastrtps GTest::gtest_main ffteleop_warnings)
 gtest_discover_tests(netem_stats_dds_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS dds TIMEOUT 120 ENVIRONMENT "${FFTELEOP_DDS_TEST_ENV}")
+
+# ffteleop-netem publishing ffteleop/netem_stats, against its --stats-json (about 8 s).
+add_executable(netem_stats_live_test netem_stats_live_test.cpp)
+target_include_directories(netem_stats_live_test PRIVATE ${FFTELEOP_DDS_TEST_ROOT})
+target_link_libraries(netem_stats_live_test PRIVATE ffteleop_dds GTest::gtest_main ffteleop_warnings)
+target_compile_definitions(netem_stats_live_test PRIVATE FFTELEOP_NETEM="$<TARGET_FILE:ffteleop-netem>")
+add_dependencies(netem_stats_live_test ffteleop-netem)
+gtest_discover_tests(netem_stats_live_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS live TIMEOUT 60 RUN_SERIAL TRUE ENVIRONMENT "${FFTELEOP_DDS_TEST_ENV}")
