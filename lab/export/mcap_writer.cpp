@@ -84,7 +84,13 @@ Writer::Writer(std::string path, WriterOptions options)
   put_string(header, options_.profile);
   put_string(header, options_.library);
   put_record(head, Op::kHeader, header);
-  write_file(head);
+  try {
+    write_file(head);
+  } catch (...) {  // the destructor does not run for a constructor that throws
+    ::close(fd_);
+    ::unlink(tmp_path_.c_str());
+    throw;
+  }
   chunk_.reserve(options_.chunk_size + 4096);
 }
 
