@@ -88,6 +88,8 @@ add_subdirectory(netem)
 # Experiment files, sweep results store and progress text (lab).
 ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
+# The live status line's text and the view's ready line (lab/live).
+ffteleop_unit_test(status_line_test SOURCES unit/status_line_test.cpp LIBS ffteleop_lab)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # stall_evidence, rerun_on_stall.sh and their tests (docs/testing.md).
