@@ -8,18 +8,19 @@
 //     SECONDS after the first /slave/state (or /state) message.
 //   node foxglove_client_test.mjs check OUT.json DESCRIPTOR_SET SLAVE.rec MASTER.rec
 //     compares that with the recordings of the same run, read with protobufjs
-//     (tests/clients/recording.mjs): the state rate received is >= 90 % of the
-//     slave's over the same stamps, every message equals the recorded sample
-//     with its seq, frame log times are the samples' stamps, /link delays are
-//     netem's, /netem/stats is netem's.
+//     (tests/clients/recording.mjs): every command or state message equals,
+//     field for field, the sample its sender recorded with that seq (on both
+//     domains: netem forwards samples unchanged); frame log times are the
+//     samples' stamps; the states received are >= 90 % of the slave's over the
+//     same stamps; /link delays are netem's; /netem/stats is netem's.
 import { writeFileSync, readFileSync } from "node:fs";
 import wsProtocol from "@foxglove/ws-protocol";
 import WebSocket from "ws";
-
-const { FoxgloveClient } = wsProtocol;
 import protobuf from "protobufjs";
 import descriptor from "protobufjs/ext/descriptor/index.js";
 import { loadRoot, readRecording, samples, bySeq, OBJECT_OPTIONS } from "./recording.mjs";
+
+const { FoxgloveClient } = wsProtocol;
 
 const [mode, ...args] = process.argv.slice(2);
 if (mode === "collect" && args.length === 3) {
@@ -124,31 +125,38 @@ function check(outPath, descPath, slaveRec, masterRec) {
     verdict(c.schemaName === msgType && c.encoding === "protobuf", `${c.topic}: schema ${c.schemaName}`);
   }
 
-  // The recorded streams each channel must reproduce.
+  // The recorded streams each channel must reproduce: what the sender sent
+  // (netem forwards samples unchanged; the receivers' own recordings hold only
+  // the samples their loops took, the newest of each tick).
+  const commandsSent = samples(master, "command_sent"), statesSent = samples(slave, "state_sent");
   const streams = twoDomains ? {
-    "/master/command": samples(master, "command_sent"),
-    "/master/state": samples(master, "state_received"),
-    "/slave/command": samples(slave, "command_received"),
-    "/slave/state": samples(slave, "state_sent"),
-  } : { "/command": samples(master, "command_sent"), "/state": samples(slave, "state_sent") };
+    "/master/command": commandsSent,
+    "/master/state": statesSent,
+    "/slave/command": commandsSent,
+    "/slave/state": statesSent,
+  } : { "/command": commandsSent, "/state": statesSent };
   for (const [topic, recorded] of Object.entries(streams)) {
     const msgs = got.messages[topic] || [];
     if (!verdict(msgs.length > 0, `${topic}: ${msgs.length} messages received`)) continue;
     const index = bySeq(recorded);
     let missing = 0, different = 0, badStamp = 0, firstDiff = null;
+    const missingSeqs = [];
     for (const m of msgs) {
       const { _log_time: logTime, ...sample } = m;
       if (logTime !== sample.stamp_ns) badStamp++;
       const rec = index.get(sample.stream_id + "/" + sample.seq);
-      if (!rec) { missing++; continue; }
+      if (!rec) { missing++; missingSeqs.push(Number(sample.seq)); continue; }
       if (JSON.stringify(rec) !== JSON.stringify(sample)) {
         different++;
         if (!firstDiff) firstDiff = { received: sample, recorded: rec };
       }
     }
     verdict(badStamp === 0, `${topic}: every frame's log time is the sample's stamp_ns (${badStamp} not)`);
-    verdict(missing === 0, `${topic}: every message is a recorded sample (${missing} of ${msgs.length} not found)`);
-    verdict(different === 0, `${topic}: every message equals the recorded sample field for field (${different} differ)`) ||
+    const seqs = msgs.map((m) => Number(m.seq)), recSeqs = recorded.map((r) => Number(r.sample.seq));
+    verdict(missing === 0, `${topic}: every message is a sample the sender recorded (${missing} of ${msgs.length} not found)`) ||
+      console.log(`  received seqs ${Math.min(...seqs)}..${Math.max(...seqs)}, recorded ${Math.min(...recSeqs)}..` +
+        `${Math.max(...recSeqs)} (${recorded.length}), not found ${Math.min(...missingSeqs)}..${Math.max(...missingSeqs)}`);
+    verdict(different === 0, `${topic}: every message equals the sent sample field for field (${different} differ)`) ||
       console.log(JSON.stringify(firstDiff));
   }
 
