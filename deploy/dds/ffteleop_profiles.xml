@@ -412,32 +412,6 @@
     </data_reader>
 
     <!--
-      The live status line of `ffteleop run` (lab/live/run_status.hpp): the
-      state reader's QoS (so it matches the same writers) without its deadline
-      and liveliness requests. It only reads the latest state once a second;
-      a late sample is nothing to count.
-    -->
-    <data_reader profile_name="ffteleop_status_state_reader">
-      <topic>
-        <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>1</depth>
-        </historyQos>
-      </topic>
-      <qos>
-        <reliability>
-          <kind>BEST_EFFORT</kind>
-        </reliability>
-        <durability>
-          <kind>VOLATILE</kind>
-        </durability>
-        <data_sharing>
-          <kind>OFF</kind>
-        </data_sharing>
-      </qos>
-    </data_reader>
-
-    <!--
       ffteleop-netem's readers: the stream readers' QoS (so they match the
       same writers) but KEEP_LAST 64: the relay must forward every sample,
       and its Asio thread may take a burst late, where depth 1 would lose all

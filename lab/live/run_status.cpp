@@ -18,9 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The state reader's profile: KEEP_LAST 1, best effort, no deadline and no
-// liveliness request (a late sample is not a fault for a status line).
-constexpr const char* kStateReaderProfile = "ffteleop_status_state_reader";
+// ffteleop-view's state reader profile: best effort, KEEP_LAST 8, no
+// deadline and no liveliness request (a late sample is no fault here).
+constexpr const char* kStateReaderProfile = "ffteleop_view_state_reader";
 
 std::int64_t realtime_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
