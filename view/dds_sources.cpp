@@ -2,8 +2,10 @@
 
 #include <array>
 #include <atomic>
+#include <iostream>
 #include <mutex>
 #include <span>
+#include <type_traits>
 
 #include "common/edge/dds/endpoints.hpp"
 #include "common/edge/dds/participant.hpp"
@@ -12,6 +14,7 @@
 #include "idl/view.pb.h"
 #include "view/channels.hpp"
 #include "view/link_delay.hpp"
+#include "view/netem_stats.hpp"
 
 namespace ffteleop::view {
 
@@ -60,14 +63,21 @@ void to_message(const dds::Received<SlaveState>& r, record::StateSent& scratch,
   if (!r.wire_valid) out->set_status(static_cast<record::SlaveStatus>(r.wire_enum));
 }
 
+void to_message(const dds::Received<dds::NetemStatsSample>& r, NetemStats& scratch,
+                NetemStats*& out) {
+  to_proto(r.sample, r.wire_valid, scratch);
+  out = &scratch;
+}
+
 template <typename Sample, typename Reader, typename Scratch, typename Message>
 class StreamSource {
  public:
-  StreamSource(Side side, Stream stream, int domain, Shared& shared)
-      : channel_(stream_channel(side, stream)),
-        topic_(stream_topic(side, stream)),
+  // `crosses`: each sample's delay goes to /link too.
+  StreamSource(ChannelId channel, std::string topic, int domain, bool crosses, Shared& shared)
+      : channel_(channel),
+        topic_(std::move(topic)),
         domain_(domain),
-        crosses_(crosses_link(side, stream)),
+        crosses_(crosses),
         shared_(shared) {}
 
   void open(dds::Participant& participant, const std::string& profile) {
@@ -120,10 +130,12 @@ class StreamSource {
     const auto log_time = static_cast<std::uint64_t>(r.sample.stamp_ns);
     shared_.server.publish(channel_, log_time, bytes_);
     count_.published.fetch_add(1, std::memory_order_relaxed);
-    if (!crosses_) return;
-    const std::lock_guard<std::mutex> lock(shared_.link_mutex);
-    fill_link_delay(r.sample, r.reception_stamp_ns, domain_, shared_.link);
-    shared_.publish_link(shared_.link);
+    if constexpr (!std::is_same_v<Sample, dds::NetemStatsSample>) {
+      if (!crosses_) return;
+      const std::lock_guard<std::mutex> lock(shared_.link_mutex);
+      fill_link_delay(r.sample, r.reception_stamp_ns, domain_, shared_.link);
+      shared_.publish_link(shared_.link);
+    }
   }
 
   ChannelId channel_;
@@ -143,9 +155,14 @@ using CommandSource =
     StreamSource<ForceCommand, dds::CommandReader, record::CommandSent, record::ForceCommand>;
 using StateSource =
     StreamSource<SlaveState, dds::StateReader, record::StateSent, record::SlaveState>;
+using NetemStatsSource =
+    StreamSource<dds::NetemStatsSample, dds::NetemStatsReader, NetemStats, NetemStats>;
 
 constexpr const char* kCommandProfile = "ffteleop_view_command_reader";
 constexpr const char* kStateProfile = "ffteleop_view_state_reader";
+// netem's own reader profile (RELIABLE, TRANSIENT_LOCAL): a view started
+// after netem gets its last statistics at once.
+constexpr const char* kNetemStatsProfile = "ffteleop_netem_stats_reader";
 
 }  // namespace
 
@@ -153,6 +170,7 @@ struct DdsSources::Impl {
   struct Domain {
     std::unique_ptr<CommandSource> commands;
     std::unique_ptr<StateSource> states;
+    std::unique_ptr<NetemStatsSource> netem;  // master side (or the only domain) only
     std::unique_ptr<dds::Participant> participant;
   };
 
@@ -164,6 +182,7 @@ struct DdsSources::Impl {
     for (auto& d : domains) {
       d.commands->close();
       d.states->close();
+      if (d.netem) d.netem->close();
     }
     domains.clear();
   }
@@ -173,17 +192,35 @@ struct DdsSources::Impl {
     for (auto& d : domains) {
       d.commands->barrier();
       d.states->barrier();
+      if (d.netem) d.netem->barrier();
     }
   }
 
   void add(Side side, int domain, const SourceOptions& options, const std::string& name) {
     Domain d;
-    d.commands = std::make_unique<CommandSource>(side, Stream::kCommand, domain, shared);
-    d.states = std::make_unique<StateSource>(side, Stream::kState, domain, shared);
+    d.commands = std::make_unique<CommandSource>(stream_channel(side, Stream::kCommand),
+                                                 stream_topic(side, Stream::kCommand), domain,
+                                                 crosses_link(side, Stream::kCommand), shared);
+    d.states = std::make_unique<StateSource>(stream_channel(side, Stream::kState),
+                                             stream_topic(side, Stream::kState), domain,
+                                             crosses_link(side, Stream::kState), shared);
     d.participant = std::make_unique<dds::Participant>(
         dds::ParticipantOptions{domain, options.dds_profiles, "", name, options.network});
     d.commands->open(*d.participant, kCommandProfile);
     d.states->open(*d.participant, kStateProfile);
+    if (side != Side::kSlave) {
+      // ffteleop-netem publishes on the master-side domain. Telemetry: a
+      // reader DDS refuses (e.g. permissions without the topic) costs only
+      // this channel.
+      d.netem = std::make_unique<NetemStatsSource>(
+          channel_id::kNetemStats, std::string(kNetemStatsTopic), domain, false, shared);
+      try {
+        d.netem->open(*d.participant, kNetemStatsProfile);
+      } catch (const dds::DdsError& e) {
+        std::cerr << "ffteleop-view: warning: " << kNetemStatsTopic << " not shown: " << e.what()
+                  << std::endl;
+      }
+    }
     domains.push_back(std::move(d));
   }
 
@@ -210,6 +247,9 @@ std::vector<ChannelCount> DdsSources::counts() const {
   for (const auto& d : impl_->domains) {
     out.push_back(d.commands->count());
     out.push_back(d.states->count());
+  }
+  for (const auto& d : impl_->domains) {
+    if (d.netem) out.push_back(d.netem->count());
   }
   const Counter& link = impl_->shared.link_count;
   out.push_back({channel_id::kLink, std::string(kLinkTopic), link.received.load(),

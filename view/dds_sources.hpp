@@ -5,7 +5,9 @@
 // driven: on Fast DDS's receive thread each reader's callback takes what
 // arrived, serializes each sample to its idl/recording.proto message and
 // publishes it (log time = the sample's stamp_ns), plus its /link delay when
-// it crossed the link. publish() never blocks, so neither does the callback.
+// it crossed the link. On the master-side (or only) domain also a reader of
+// ffteleop/netem_stats (netem's profile: reliable, transient local) for
+// /netem/stats. publish() never blocks, so neither does the callback.
 // Read-only: the view creates no writer.
 #pragma once
 

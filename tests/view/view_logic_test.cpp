@@ -15,6 +15,7 @@
 
 #include "view/channels.hpp"
 #include "view/link_delay.hpp"
+#include "view/netem_stats.hpp"
 #include "view/stats_json.hpp"
 #include "view/view_options.hpp"
 
@@ -122,6 +123,65 @@ TEST(ViewLinkDelay, StateRoundTripOnceACommandWasApplied) {
 
 TEST(ViewLinkDelay, ClocksOutOfStepGiveNegativeDelays) {
   EXPECT_NEAR(seconds_between(2'000'000'000, 1'999'000'000), -0.001, 1e-12);
+}
+
+TEST(ViewNetemStats, FieldForField) {
+  dds::NetemStatsSample in;
+  in.stream_id = 11;
+  in.seq = 12;
+  in.stamp_ns = 13;
+  in.elapsed_ns = 14;
+  in.direction = dds::NetemDirection::kBackward;
+  in.samples_in = 15;
+  in.forwarded = 16;
+  in.dropped = 17;
+  in.over_limit = 18;
+  in.duplicated = 19;
+  in.reordered = 20;
+  in.write_failures = 21;
+  in.in_flight = 22;
+  in.max_in_flight = 23;
+  in.delay_count = 24;
+  in.added_delay_p50_ms = 25.5;
+  in.added_delay_p99_ms = 26.5;
+  in.added_delay_max_ms = std::nan("");
+  in.release_late_p99_us = 28.5;
+  in.set_spec("delay 10ms loss 1%");
+  NetemStats out;
+  to_proto(in, true, out);
+  EXPECT_EQ(out.stream_id(), 11u);
+  EXPECT_EQ(out.seq(), 12u);
+  EXPECT_EQ(out.stamp_ns(), 13);
+  EXPECT_EQ(out.elapsed_ns(), 14);
+  EXPECT_EQ(out.direction(), LINK_BACKWARD);
+  EXPECT_EQ(out.samples_in(), 15u);
+  EXPECT_EQ(out.forwarded(), 16u);
+  EXPECT_EQ(out.dropped(), 17u);
+  EXPECT_EQ(out.over_limit(), 18u);
+  EXPECT_EQ(out.duplicated(), 19u);
+  EXPECT_EQ(out.reordered(), 20u);
+  EXPECT_EQ(out.write_failures(), 21u);
+  EXPECT_EQ(out.in_flight(), 22u);
+  EXPECT_EQ(out.max_in_flight(), 23u);
+  EXPECT_EQ(out.delay_count(), 24u);
+  EXPECT_EQ(out.added_delay_p50_ms(), 25.5);
+  EXPECT_EQ(out.added_delay_p99_ms(), 26.5);
+  EXPECT_TRUE(std::isnan(out.added_delay_max_ms()));
+  EXPECT_EQ(out.release_late_p99_us(), 28.5);
+  EXPECT_EQ(out.spec(), "delay 10ms loss 1%");
+  in.direction = dds::NetemDirection::kForward;
+  to_proto(in, true, out);
+  EXPECT_EQ(out.direction(), LINK_FORWARD);
+  to_proto(in, false, out);  // an enum value the IDL does not define
+  EXPECT_EQ(out.direction(), LINK_DIRECTION_UNSPECIFIED);
+  // A spec cut inside a UTF-8 character still serializes (proto3 strings).
+  in.set_spec(std::string(255, 'x') + "\xc3\xa9");
+  to_proto(in, true, out);
+  std::string bytes;
+  EXPECT_TRUE(out.SerializeToString(&bytes));
+  NetemStats back;
+  EXPECT_TRUE(back.ParseFromString(bytes));
+  EXPECT_EQ(back.spec().substr(0, 255), std::string(255, 'x'));
 }
 
 TEST(ViewOptionsChecks, ReadyLine) {
