@@ -171,6 +171,10 @@ add_test(NAME security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_
   ${CMAKE_BINARY_DIR}/bin $<TARGET_FILE:dds_access_peer> 70)
 set_tests_properties(security PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME two_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_host_test.sh ${CMAKE_BINARY_DIR}/bin)
+# `ffteleop run --view 0 --mcap`: the view's URL answers while the run lasts, a
+# taken port stops us before any run, run.mcap; the status line on a terminal only.
+add_test(NAME run_view COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_view_test.sh $<TARGET_FILE:ffteleop> 196)
+set_tests_properties(run_view PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 set_tests_properties(two_host PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME netem_reload COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/netem_reload_test.sh ${CMAKE_BINARY_DIR}/bin 88)
 set_tests_properties(netem_reload PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE)

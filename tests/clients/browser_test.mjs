@@ -44,7 +44,8 @@ async function collect(url, outPath, seconds, screenshotPath) {
       "--disable-default-apps", "--disable-domain-reliability", "--metrics-recording-only",
       // Nothing but the view's address resolves or connects.
       `--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE ${origin.hostname}`, "--proxy-server=direct://",
-      "--window-size=1280,1000"],
+      "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
+      "--disable-backgrounding-occluded-windows", "--window-size=1280,1000"],
     defaultViewport: { width: 1280, height: 1000 },
   });
   try {
@@ -62,8 +63,9 @@ async function collect(url, outPath, seconds, screenshotPath) {
     });
     const t0 = Date.now();
     await page.goto(url, { waitUntil: "load", timeout: 20000 });
+    // Plotting, with the master running (a command plotted).
     await page.waitForFunction(() => window.ffteleopView && window.ffteleopView.last.state &&
-      window.ffteleopView.frames > 2, { timeout: 30000, polling: 100 });
+      window.ffteleopView.last.command && window.ffteleopView.frames > 2, { timeout: 40000, polling: 100 });
     out.loadMs = Date.now() - t0;
 
     const read = () => page.evaluate(() => JSON.stringify({ now: performance.now(), frames: window.ffteleopView.frames,

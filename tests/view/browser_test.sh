@@ -22,7 +22,9 @@ SHOT=""
 [ "${FFTELEOP_SAVE_SCREENSHOT:-0}" = 1 ] && SHOT="$ROOT/docs/figures/view.png"
 
 started=$(date +%s)
-view_live_start 15
+# The master's run (30 s at most) is stopped once the page has been sampled:
+# Chromium may take seconds to start on a loaded machine.
+view_live_start 30
 # shellcheck disable=SC2086
 check "Chromium opens the page and plots" \
   timeout 60 node "$CLIENT" collect "$URL" "$TMP/got.json" 4 $SHOT ||

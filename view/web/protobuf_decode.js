@@ -36,6 +36,8 @@
       this.pos = start || 0;
       this.end = end === undefined ? bytes.length : end;
       this.view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+      this.lo = 0;
+      this.hi = 0;
     }
     done() {
       return this.pos >= this.end;
@@ -43,7 +45,8 @@
     need(n) {
       if (this.pos + n > this.end) throw new Error("protobuf: truncated message at byte " + this.pos);
     }
-    // A varint as two 32-bit halves [lo, hi] (unsigned).
+    // A varint as two unsigned 32-bit halves, left in this.lo and this.hi
+    // (no allocation per value).
     varint64() {
       let lo = 0, hi = 0, shift = 0, b;
       for (let i = 0; i < 10; ++i) {
@@ -58,7 +61,11 @@
           hi = (hi | ((b & 0x7f) << (3 + 7 * (i - 5)))) >>> 0;
         }
         shift += 7;
-        if ((b & 0x80) === 0) return [lo, hi];
+        if ((b & 0x80) === 0) {
+          this.lo = lo;
+          this.hi = hi;
+          return;
+        }
       }
       throw new Error("protobuf: varint longer than 10 bytes at byte " + this.pos);
     }
@@ -69,7 +76,8 @@
         this.pos++;
         return b0;
       }
-      return this.varint64()[0];
+      this.varint64();
+      return this.lo;
     }
     bytes() {
       const n = this.varint32();
@@ -157,7 +165,7 @@
         while (!vr.done()) {
           const t = vr.varint32();
           if (t >>> 3 === 1 && (t & 7) === 2) vname = utf8.decode(vr.bytes());
-          else if (t >>> 3 === 2 && (t & 7) === 0) vnum = vr.varint64()[0] | 0;
+          else if (t >>> 3 === 2 && (t & 7) === 0) vnum = vr.varint32() | 0;
           else vr.skip(t & 7, t >>> 3);
         }
         values.push([vnum, vname]);
@@ -280,14 +288,14 @@
         r.pos += 8;
         return makeLong(lo, hi, field.type === T.SFIXED64, longs);
       }
-      case T.INT64: { const [lo, hi] = r.varint64(); return makeLong(lo, hi, true, longs); }
-      case T.UINT64: { const [lo, hi] = r.varint64(); return makeLong(lo, hi, false, longs); }
-      case T.SINT64: { const [lo, hi] = zigzag64(...r.varint64()); return makeLong(lo, hi, true, longs); }
-      case T.INT32: return r.varint64()[0] | 0;
-      case T.UINT32: return r.varint64()[0] >>> 0;
-      case T.SINT32: { const n = r.varint64()[0]; return (n >>> 1) ^ -(n & 1); }
-      case T.BOOL: { const [lo, hi] = r.varint64(); return lo !== 0 || hi !== 0; }
-      case T.ENUM: return enumValue(field, r.varint64()[0] | 0, registry, opts);
+      case T.INT64: r.varint64(); return makeLong(r.lo, r.hi, true, longs);
+      case T.UINT64: r.varint64(); return makeLong(r.lo, r.hi, false, longs);
+      case T.SINT64: { r.varint64(); const [lo, hi] = zigzag64(r.lo, r.hi); return makeLong(lo, hi, true, longs); }
+      case T.INT32: return r.varint32() | 0;
+      case T.UINT32: return r.varint32() >>> 0;
+      case T.SINT32: { const n = r.varint32(); return (n >>> 1) ^ -(n & 1); }
+      case T.BOOL: r.varint64(); return r.lo !== 0 || r.hi !== 0;
+      case T.ENUM: return enumValue(field, r.varint32() | 0, registry, opts);
       case T.STRING: return utf8.decode(r.bytes());
       case T.BYTES: return r.bytes().slice();
       default: throw new Error("protobuf: field " + field.name + " has unsupported type " + field.type);
