@@ -3,7 +3,7 @@
 # Access-Permissions, AES-GCM-GMAC):
 #   DIR/ca.crt, ca.key              the identity and permissions CA
 #   DIR/<role>.crt, <role>.key      one identity per role: master, slave,
-#                                   device, netem
+#                                   device, view, netem
 #   DIR/governance.p7s              every domain: join access control, no
 #                                   unauthenticated participants, discovery,
 #                                   liveliness and payloads encrypted
@@ -15,9 +15,14 @@
 #               docs/operator-sources.md), nothing else
 #       slave   on the slave-side domain only: publishes ffteleop/state,
 #               subscribes ffteleop/command
+#       view    on both domains: subscribes ffteleop/command,
+#               ffteleop/state and ffteleop/netem_stats, publishes nothing
+#               (ffteleop-view, the status line of `ffteleop run`); always
+#               made
 #       netem   on the master-side domain: subscribes ffteleop/command,
-#               publishes ffteleop/state; on the slave-side domain:
-#               subscribes ffteleop/state, publishes ffteleop/command
+#               publishes ffteleop/state and ffteleop/netem_stats (its
+#               statistics); on the slave-side domain: subscribes
+#               ffteleop/state, publishes ffteleop/command
 # The netem identity belongs in test and lab PKIs only, never in a clinical
 # deployment: the relay decrypts every sample and re-encrypts it, so its key
 # can publish commands to the slave. Leave it out with --no-netem
@@ -26,7 +31,7 @@
 # join both domains but use neither topic (tests: authenticated, not
 # authorised). A NAME is 1-64 characters from A-Z a-z 0-9 _ . - (not first:
 # _ . -) and not a role's or an output file's name (ca, master, slave, device,
-# netem, governance, permissions-*, in any case).
+# view, netem, governance, permissions-*, in any case).
 # The private keys are readable by their owner only. Give each host only its
 # role's key.
 #
@@ -60,7 +65,7 @@ extra_name() { # extra_name NAME: refuse what would be unsafe in a subject, XML 
   fi
   lower=$(printf '%s' "$1" | tr 'A-Z' 'a-z')
   case $lower in
-  ca | master | slave | device | netem | governance | permissions-*)
+  ca | master | slave | device | view | netem | governance | permissions-*)
     die "extra name '$1': reserved (a role or an output file of its own)" ;;
   esac
   for e in $EXTRAS; do
@@ -200,6 +205,7 @@ XML
 COMMAND=ffteleop/command
 STATE=ffteleop/state
 OPERATOR_FORCE=ffteleop/operator_force
+NETEM_STATS=ffteleop/netem_stats
 # A PKI made again in the same DIR must not keep an old netem identity.
 rm -f "$DIR/netem.crt" "$DIR/netem.key" "$DIR/permissions-netem.xml" "$DIR/permissions-netem.p7s"
 identity master
@@ -208,12 +214,16 @@ identity device
 permissions master "$(rule "$(domains "$MASTER_DOMAIN")" "$COMMAND" "$STATE $OPERATOR_FORCE")"
 permissions slave "$(rule "$(domains "$SLAVE_DOMAIN")" "$STATE" "$COMMAND")"
 permissions device "$(rule "$(domains "$MASTER_DOMAIN")" "$OPERATOR_FORCE" "")"
-roles="master slave device"
+identity view
+# Reads what a viewer shows, on every domain of the PKI; writes nothing.
+permissions view "$(rule "$(domains $(printf '%s\n' "$MASTER_DOMAIN" "$SLAVE_DOMAIN" |
+  sort -un))" "" "$COMMAND $STATE $NETEM_STATS")"
+roles="master slave device view"
 if [ $NETEM -eq 1 ]; then
   identity netem
   # Each side's rights only: it reads what arrives on a side and writes what
   # it forwards there.
-  permissions netem "$(rule "$(domains "$MASTER_DOMAIN")" "$STATE" "$COMMAND")$(rule \
+  permissions netem "$(rule "$(domains "$MASTER_DOMAIN")" "$STATE $NETEM_STATS" "$COMMAND")$(rule \
     "$(domains "$SLAVE_DOMAIN")" "$COMMAND" "$STATE")"
   roles="$roles netem"
 fi

@@ -5,7 +5,9 @@
 #     subscribes commands and publishes states on the master side, the reverse
 #     on the slave side;
 #  1. `ffteleop run --secure` of a short scenario through netem passes and its
-#     metrics match `ffteleop sim` on the same delays;
+#     metrics match `ffteleop sim` on the same delays; meanwhile the view
+#     identity on the master-side domain reads commands, states and netem's
+#     statistics, and may not create a command writer;
 #  2. with a secure slave running, an unauthenticated participant (no
 #     security) and an authenticated one without permissions (an extra
 #     identity of the same CA) each try for 3 s to command the slave and read
@@ -32,7 +34,7 @@ refused() { # refused ARGS...: exit 2, a message naming the problem, nothing wri
   "$PKI" "$@" >"$TMP/bad.out" 2>"$TMP/bad.err"
   [ $? -eq 2 ] && [ -s "$TMP/bad.err" ] && [ ! -e "$TMP/bad" ] || { cat "$TMP/bad.err"; return 1; }
 }
-for name in ca master Slave Device NETEM governance permissions-master 'a b' .hidden '_x' 'x<y>' \
+for name in ca master Slave Device NETEM View governance permissions-master 'a b' .hidden '_x' 'x<y>' \
   'x&y' "x'y" 'x"y' 'x/y' ../x 'CN=x,O=y' "$(printf 'line\nbreak')" '' \
   "$(printf 'n%.0s' $(seq 65))"; do
   check "make-pki.sh refuses the extra name '$name'" refused "$TMP/bad" -- "$name"
@@ -65,6 +67,8 @@ for r in ET.fromstring(sys.stdin.read()).iter("allow_rule"):
 check "make-pki.sh --no-netem: master and slave on the one domain" \
   [ "$(grants "$TMP/pki9" master)$(grants "$TMP/pki9" slave)" = \
   "9:pub=ffteleop/command;sub=ffteleop/state,ffteleop/operator_force 9:pub=ffteleop/state;sub=ffteleop/command " ]
+check "make-pki.sh --no-netem: view reads on the one domain" \
+  [ "$(grants "$TMP/pki9" view)" = "9:pub=;sub=ffteleop/command,ffteleop/state,ffteleop/netem_stats " ]
 
 D1=$((DOMAIN + 1))
 "$PKI" --master-domain "$DOMAIN" --slave-domain "$D1" "$TMP/pki" intruder >/dev/null \
@@ -72,8 +76,11 @@ D1=$((DOMAIN + 1))
 C=ffteleop/command
 S=ffteleop/state
 F=ffteleop/operator_force
-check "netem: commands in and states out on the master side, the reverse on the slave side" \
-  [ "$(grants "$TMP/pki" netem)" = "$DOMAIN:pub=$S;sub=$C $D1:pub=$C;sub=$S " ]
+N=ffteleop/netem_stats
+check "netem: commands in, states and its statistics out on the master side, the reverse on the slave side" \
+  [ "$(grants "$TMP/pki" netem)" = "$DOMAIN:pub=$S,$N;sub=$C $D1:pub=$C;sub=$S " ]
+check "view: subscribes commands, states and netem's statistics on both domains, publishes nothing" \
+  [ "$(grants "$TMP/pki" view)" = "$DOMAIN,$D1:pub=;sub=$C,$S,$N " ]
 check "master: its own topics on the master-side domain only" \
   [ "$(grants "$TMP/pki" master)" = "$DOMAIN:pub=$C;sub=$S,$F " ]
 check "device: publishes the operator's force on the master-side domain, nothing else" \
@@ -83,10 +90,15 @@ check "slave: its own topics on the slave-side domain only" \
 check "an extra name: both domains, neither topic" \
   [ "$(grants "$TMP/pki" intruder)" = "$DOMAIN,$D1:pub=ffteleop/unused;sub= " ]
 
-# 1. A secure live run through netem.
+# 1. A secure live run through netem, watched by the view identity.
+"$PEER" --domain "$DOMAIN" --seconds 12 --secure "$TMP/pki" --identity view --view 1 \
+  >"$TMP/view.out" 2>"$TMP/view.err" &
+view_peer=$!
+PIDS="$PIDS $view_peer"
 "$BIN/ffteleop" run --controller tuning --secure "$TMP/pki" --domain "$DOMAIN" \
   --set simulation.duration_s=12 --out "$TMP/run" --no-plot >"$TMP/run.out" 2>&1
 rc=$?
+wait "$view_peer"
 check "secure ffteleop run through netem exits 0" [ "$rc" -eq 0 ] || tail -5 "$TMP/run.out"
 "$BIN/ffteleop" report --json --no-plot --no-html "$TMP/run/live/tuning/slave.rec" \
   "$TMP/run/live/tuning/master.rec" >"$TMP/live.json" 2>/dev/null
@@ -103,6 +115,13 @@ sys.exit(0 if ok else 1)
 EOF
 }
 check "secure run: rise time and overshoot within 10 % of ffteleop sim" close
+vfield() { sed -n "s/.* $1=\([0-9a-z]*\).*/\1/p" "$TMP/view.out"; }
+check "the view identity: its command writer was refused, its readers were not" \
+  grep -q 'writer=refused reader=ok .* command_reader=ok .* stats_reader=ok' "$TMP/view.out"
+check "the view identity: it reads states" [ "$(vfield states_received)" -gt 100 ]
+check "the view identity: it reads commands" [ "$(vfield commands_received)" -gt 100 ]
+check "the view identity: it reads netem's statistics" [ "$(vfield netem_stats_received)" -ge 2 ]
+echo "  view: $(tail -1 "$TMP/view.out")"
 
 # 2. Who may command the slave and read its state.
 # Master and slave on one domain: a PKI without netem.
