@@ -12,7 +12,6 @@
 // any DDS traffic); then the participants; then the ready line on stdout.
 // SIGINT/SIGTERM: the DDS callbacks stop publishing, the server closes every
 // client, the participants are deleted, --stats-json is written, exit 0.
-#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -56,7 +55,6 @@ int run(int argc, char** argv) {
   const std::int64_t start_ns = rt::monotonic_ns();
   int stop_signal = 0;
   asio::steady_timer end_timer(io);
-  asio::steady_timer force_timer(io);
   bool stopping = false;
   const auto stop = [&] {
     if (stopping) return;
@@ -65,11 +63,6 @@ int run(int argc, char** argv) {
     end_timer.cancel();
     sources->stop();  // no publish() after this
     server.stop();
-    // What the server leaves queued runs out; never wait long for it.
-    force_timer.expires_after(std::chrono::seconds(2));
-    force_timer.async_wait([&io](const boost::system::error_code& ec) {
-      if (!ec) io.stop();
-    });
   };
   signals.async_wait([&](const boost::system::error_code& ec, int signal) {
     if (ec) return;
@@ -85,9 +78,12 @@ int run(int argc, char** argv) {
   }
 
   std::cout << ready_line(options.bind_address, server.port()) << std::endl;
-  io.run();
+  while (!stopping && io.run_one() > 0) {
+  }
   stop();  // if io ran out by itself
-  force_timer.cancel();
+  // The server closes its clients; never wait long for them.
+  if (io.stopped()) io.restart();
+  io.run_for(std::chrono::seconds(2));
 
   const double run_s = static_cast<double>(rt::monotonic_ns() - start_ns) * 1e-9;
   const std::vector<ChannelCount> counts = sources->counts();
