@@ -56,6 +56,7 @@ add_subdirectory(master)
 add_subdirectory(slave)
 add_subdirectory(netem)
 add_subdirectory(lab)
+add_subdirectory(view)
 add_subdirectory(deploy)
 
 enable_testing()

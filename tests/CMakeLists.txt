@@ -83,6 +83,7 @@ ffteleop_unit_test(passivity_recording_test SOURCES unit/passivity_recording_tes
 
 # The netem impairment engine (pure): grammar, distributions, loss models.
 add_subdirectory(netem)
+add_subdirectory(view)
 
 
 # Experiment files, sweep results store and progress text (lab).

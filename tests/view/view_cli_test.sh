@@ -80,7 +80,7 @@ start=$(date +%s)
 status=$?
 end=$(date +%s)
 check "--duration 1: exit 0" [ $status -eq 0 ] || cat "$TMP/second.err"
-check "--duration 1: stopped within 10 s" [ $((end - start)) -lt 10 ]
+check "--duration 1: stopped within 5 s (the server closes at once)" [ $((end - start)) -le 5 ]
 check "--duration: stop_signal 0" grep -q '"stop_signal": 0' "$TMP/second.json"
 check "--stats-json has the two-domain channels" \
   grep -q '"/master/command": {.*"/master/state": {.*"/slave/command": {.*"/slave/state": {' \
