@@ -56,6 +56,14 @@ add_test(NAME recording_report
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recording_report_test.sh
     $<TARGET_FILE:ffteleop> $<TARGET_FILE:make_test_recordings>)
 set_tests_properties(recording_report PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# `ffteleop export` (docs/view.md "Export"): the MCAP file read back by the
+# official @mcap/core readers and protobufjs (tests/clients), counts from
+# count_records (RecordingReader, not the export code), CSV cell by cell.
+add_executable(count_records integration/count_records.cpp)
+target_link_libraries(count_records PRIVATE ffteleop_record ffteleop_warnings)
+add_test(NAME export COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/export_test.sh
+  $<TARGET_FILE:ffteleop> $<TARGET_FILE:make_test_recordings> $<TARGET_FILE:count_records>)
+set_tests_properties(export PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # Formatting is part of the build's contract (.clang-format at the root).
 find_program(CLANG_FORMAT clang-format)

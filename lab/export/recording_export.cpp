@@ -174,7 +174,7 @@ std::string reading_warning(const Source& s) {
     case ReadStop::kIoError:
       return s.path + ": " + std::string(read_stop_name(r.stop_reason())) + " at byte " +
              std::to_string(r.stop_offset()) + " (" + r.stop_detail() + "): exported the " +
-             std::to_string(r.records_read()) + " records before it";
+             std::to_string(r.records_read()) + " records before it (the header included)";
     default:
       break;
   }
