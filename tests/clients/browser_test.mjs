@@ -70,7 +70,8 @@ async function collect(url, outPath, seconds, screenshotPath) {
 
     const read = () => page.evaluate(() => JSON.stringify({ now: performance.now(), frames: window.ffteleopView.frames,
       last: window.ffteleopView.last, rate: window.ffteleopView.rate, rates: window.ffteleopView.rates,
-      connections: window.ffteleopView.connections, decodeErrors: window.ffteleopView.decodeErrors }));
+      connections: window.ffteleopView.connections, decodeErrors: window.ffteleopView.decodeErrors,
+      drawMs: window.ffteleopView.drawMs, messages: window.ffteleopView.messages }));
     const plots = await page.$("#plots");
     const shot1 = await plots.screenshot({ type: "png" });
     await sleep(1000);
@@ -92,12 +93,38 @@ async function collect(url, outPath, seconds, screenshotPath) {
       await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
       console.log("screenshot saved: " + screenshotPath);
     }
+    // The view restarted (FFTELEOP_RESTART_MARKER: the file that asks the
+    // shell to restart it on the same port): the page must reconnect by
+    // itself and plot new states.
+    const marker = process.env.FFTELEOP_RESTART_MARKER;
+    if (marker) {
+      out.errorsBeforeRestart = out.consoleErrors.length;
+      const before = JSON.parse(await read());
+      writeFileSync(marker, "restart\n");
+      const t = Date.now();
+      try {
+        await page.waitForFunction((c, stamp) => {
+          const v = window.ffteleopView;
+          return v.connections > c && v.connected && v.last.state && BigInt(v.last.state.stamp_ns) > BigInt(stamp);
+        }, { timeout: 40000, polling: 100 }, before.connections, before.last.state.stamp_ns);
+        out.reconnect = { ok: true, ms: Date.now() - t };
+        const a = JSON.parse(await read());
+        await sleep(1000);
+        const b = JSON.parse(await read());
+        out.reconnect.fps = (1000 * (b.frames - a.frames)) / (b.now - a.now);
+        out.reconnect.connections = b.connections;
+      } catch (e) {
+        out.reconnect = { ok: false, ms: Date.now() - t, error: String(e.message || e) };
+      }
+    }
     await page.close();
   } finally {
     await browser.close();
   }
   writeFileSync(outPath, JSON.stringify(out));
-  console.log(`collected ${out.samples.length} samples, ${out.fps.toFixed(1)} redraws/s, page loaded and ` +
+  const l = out.samples[out.samples.length - 1];
+  console.log(`collected ${out.samples.length} samples, ${out.fps.toFixed(1)} redraws/s (a redraw ` +
+    `${l.drawMs.toFixed(1)} ms), ${l.rate} messages/s to the page (${JSON.stringify(l.rates)}), page loaded and ` +
     `plotting in ${out.loadMs} ms`);
 }
 
@@ -112,8 +139,9 @@ function check(outPath, descPath, slaveRec, masterRec) {
     if (!pass) ok = false;
     return pass;
   };
-  verdict(got.consoleErrors.length === 0, `no console errors (${got.consoleErrors.length})` +
-    (got.consoleErrors.length ? ": " + got.consoleErrors.slice(0, 3).join(" | ") : ""));
+  const errors = got.reconnect ? got.consoleErrors.slice(0, got.errorsBeforeRestart) : got.consoleErrors;
+  verdict(errors.length === 0, `no console errors (${errors.length})` +
+    (errors.length ? ": " + errors.slice(0, 3).join(" | ") : ""));
   verdict(got.pageErrors.length === 0, `no page errors (${got.pageErrors.length})` +
     (got.pageErrors.length ? ": " + got.pageErrors.slice(0, 3).join(" | ") : ""));
   verdict(got.failedRequests.length === 0 && got.blockedRequests.length === 0,
@@ -121,6 +149,14 @@ function check(outPath, descPath, slaveRec, masterRec) {
     `elsewhere: ${got.blockedRequests.join(", ") || "none"})`);
   verdict(got.screenshotsDiffer === true, `two screenshots of the plots 1 s apart differ (${got.screenshotBytes.join(" and ")} bytes)`);
   verdict(got.fps >= 20, `${got.fps.toFixed(1)} redraws per second (>= 20)`);
+  if (got.reconnect) {
+    verdict(got.reconnect.ok, `the view restarted on its port: the page reconnected and plotted new states in ` +
+      `${(got.reconnect.ms / 1000).toFixed(1)} s` + (got.reconnect.ok ? `, then ${got.reconnect.fps.toFixed(1)} ` +
+      `redraws/s` : ": " + got.reconnect.error));
+    const during = got.consoleErrors.slice(got.errorsBeforeRestart);
+    verdict(during.every((e) => /WebSocket connection to .* failed/.test(e)), "while the view restarted: no console " +
+      `error but the browser's own refused connections (${during.length})`);
+  }
   const s = got.samples;
   verdict(s.every((x) => x.decodeErrors === 0), "the page decoded every message");
   verdict(s.every((x) => x.connections === 1), "one connection, never lost");

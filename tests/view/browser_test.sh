@@ -3,7 +3,8 @@
 # ffteleop-view in a live run through ffteleop-netem ('delay 100ms' each way):
 # tests/clients/browser_test.mjs checks no console or page error, plots that
 # change, >= 20 redraws a second, and the page's last plotted values against
-# the recordings (docs/view.md, "Tests"). FFTELEOP_SAVE_SCREENSHOT=1 saves a
+# the recordings; then the view is restarted on the same port and the page
+# must reconnect by itself (docs/view.md, "Tests"). FFTELEOP_SAVE_SCREENSHOT=1 saves a
 # screenshot to docs/figures/view.png. Skipped (77) without node,
 # node_modules or Chromium.
 # Usage: browser_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
@@ -25,9 +26,27 @@ started=$(date +%s)
 # The master's run (30 s at most) is stopped once the page has been sampled:
 # Chromium may take seconds to start on a loaded machine.
 view_live_start 30
-# shellcheck disable=SC2086
-check "Chromium opens the page and plots" \
-  timeout 60 node "$CLIENT" collect "$URL" "$TMP/got.json" 4 $SHOT ||
+# The client samples the page, then asks (the marker file) for the view to
+# be restarted on the same port and waits for the page to reconnect.
+FFTELEOP_RESTART_MARKER="$TMP/restart" timeout 120 node "$CLIENT" collect "$URL" "$TMP/got.json" 4 $SHOT \
+  >"$TMP/client.log" 2>&1 &
+NODE=$!
+PIDS="$PIDS $NODE"
+while kill -0 "$NODE" 2>/dev/null && [ ! -f "$TMP/restart" ]; do sleep 0.1; done
+if [ -f "$TMP/restart" ]; then
+  PORT=$(echo "$URL" | sed 's|.*:\([0-9]*\)/$|\1|')
+  kill -TERM "$VIEW"
+  wait_pid "$VIEW" 10
+  "$BIN/ffteleop-view" --domain "$DOMAIN" --slave-domain "$D1" --port "$PORT" --duration 90 \
+    --stats-json "$TMP/view.json" >"$TMP/view2.out" 2>"$TMP/view2.log" &
+  VIEW=$!
+  PIDS="$PIDS $VIEW"
+  echo "ffteleop-view restarted on port $PORT"
+fi
+wait "$NODE"
+status=$?
+cat "$TMP/client.log"
+check "Chromium opens the page and plots" [ "$status" -eq 0 ] ||
   tail -5 "$TMP/view.log" "$TMP/netem.log" "$TMP/master.log"
 view_live_stop
 if [ -s "$TMP/got.json" ]; then

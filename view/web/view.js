@@ -365,6 +365,7 @@
     const view = {
       frames: 0,        // redraws since the page loaded
       fps: 0,           // redraws over the last second
+      drawMs: 0,        // time a redraw takes on the page's thread (moving average)
       messages: 0,      // messages the worker received
       decodeErrors: 0,
       connected: false,
@@ -447,6 +448,7 @@
       $("server").textContent = s.server;
     }
     function draw(f) {
+      const t0 = performance.now();
       xMin = f.xMin;
       xMax = f.xMax;
       for (const p of plotSpecs) {
@@ -456,6 +458,11 @@
       view.last = f.last;
       applyStats(f.stats);
       view.frames++;
+      // uPlot draws in a microtask queued by setData(): measured after it.
+      queueMicrotask(() => {
+        const ms = performance.now() - t0;
+        view.drawMs = view.drawMs ? 0.9 * view.drawMs + 0.1 * ms : ms;  // moving average
+      });
     }
 
     // --- the status bar ------------------------------------------------------
