@@ -90,6 +90,11 @@ class ProgressPrinter {
     if (tty_) std::cerr << "\n";
   }
 
+  // Before a live point's own lines: the bar keeps its line on a terminal.
+  void break_line() {
+    if (tty_) std::cerr << "\n";
+  }
+
   double elapsed_s() const { return seconds_since(start_); }
 
  private:
@@ -222,6 +227,7 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
     for (char& c : folder) {
       if (c == '|' || c == '=' || c == '/') c = '_';
     }
+    progress.break_line();
     const Clock::time_point start = Clock::now();
     LiveRun run;
     try {

@@ -1,6 +1,7 @@
 #include "lab/live/run_status.hpp"
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -32,8 +33,7 @@ std::int64_t realtime_ns() {
 std::optional<std::string> missing_view_identity(const std::string& dir) {
   for (const char* file : {"view.crt", "view.key", "permissions-view.p7s"}) {
     if (!fs::exists(fs::path(dir) / file)) {
-      return dir + " has no view identity (" + file +
-             "; deploy/security/make-pki.sh makes one with the extra name 'view')";
+      return dir + " has no view identity (no " + file + "; deploy/security/make-pki.sh makes one)";
     }
   }
   return std::nullopt;
@@ -58,8 +58,11 @@ struct RunStatus::Impl {
   StatusSnapshot snapshot;
   std::int64_t latest_reception_ns = 0;
 
+  // Once per process (`ffteleop run --controller all` has a watcher per run),
+  // on a line of its own before the status line starts.
   void say_once(const std::string& why) {
-    // On a line of its own, before the status line starts.
+    static std::atomic<bool> said{false};
+    if (said.exchange(true)) return;
     std::fprintf(out, "\rstatus: %s: elapsed time only\x1b[K\n", why.c_str());
     std::fflush(out);
   }
