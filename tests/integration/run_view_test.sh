@@ -8,6 +8,7 @@
 # 2. Under a pseudo-terminal (script(1)) the status line shows its fields
 #    (elapsed, status, Fm, rtt near the 200 ms of the link, netem drops) and
 #    is redrawn at least once a second; --no-status: none.
+# 3. sweep --live --view 0 --mcap: one view for the sweep, run.mcap per point.
 # Every process the test starts is killed by PID at the end, even on failure.
 # Usage: run_view_test.sh FFTELEOP DOMAIN (uses DOMAIN to DOMAIN + 3)
 set -u
@@ -47,7 +48,7 @@ none_left() { ! ours_running "$1"; }
   --out "$TMP/a" --view 0 --mcap >"$TMP/a.out" 2>"$TMP/a.err" &
 RUN=$!
 PIDS="$RUN"
-url_printed() { grep -q '^view: http://127\.0\.0\.1:[0-9]*/ (Foxglove: ws://127\.0\.0\.1:[0-9]*)$' "$TMP/a.out"; }
+url_printed() { grep -q '^view: http://127\.0\.0\.1:[0-9]*/ (Foxglove: ws://127\.0\.0\.1:[0-9]*)$' "$TMP/a.out" 2>/dev/null; }
 check "the view's URL is printed" wait_for 30 url_printed || cat "$TMP/a.out" "$TMP/a.err"
 URL=$(sed -n 's|^view: \(http://[^ ]*\) .*|\1|p' "$TMP/a.out")
 PORT=$(echo "$URL" | sed 's|.*:\([0-9]*\)/$|\1|')
@@ -110,7 +111,8 @@ elapsed = [float(m.group(1)) for m in seen]
 rtt = [float(m.group(2)) for m in seen]
 drops = [m.group(3) for m in seen if m.group(3) != "-"]
 print(f"  {len(seen)} status lines, elapsed {elapsed}, rtt {rtt}, forward drops {drops}")
-ok = len(seen) >= 3 and all(b > a for a, b in zip(elapsed, elapsed[1:]))
+# The last line is drawn again when the run ends (possibly at the same 0.1 s).
+ok = len(set(elapsed)) >= 3 and all(b >= a for a, b in zip(elapsed, elapsed[1:]))
 ok = ok and all(b - a <= 1.5 for a, b in zip(elapsed, elapsed[1:]))
 ok = ok and 195 <= statistics.median(rtt) <= 300 and len(drops) > 0
 sys.exit(0 if ok else 1)
@@ -125,6 +127,30 @@ script -qfec "'$FF' run --controller tuning --domain $((DOMAIN + 2)) --set simul
 rc=$?
 check "--no-status under a pseudo-terminal exits 0 ($rc)" [ "$rc" -eq 0 ]
 check "--no-status: no status line" sh -c "! grep -q 'rtt\|waiting for the slave' '$TMP/quiet.typescript'"
+
+# ------------------------------------------------ 3. sweep --live --view 0 --mcap
+cat >"$TMP/sweep.pbtxt" <<'EOF'
+name: "view-small"
+controllers: "tuning"
+scenario { simulation { duration_s: 2 } }
+forward: "delay {one_way_ms}ms"
+backward: "delay {one_way_ms}ms"
+axis { name: "one_way_ms" values: [50] }
+EOF
+"$FF" sweep "$TMP/sweep.pbtxt" --live --domain "$DOMAIN" --out "$TMP/sweep" --no-plot \
+  --view 0 --mcap >"$TMP/sweep.out" 2>"$TMP/sweep.err" </dev/null
+rc=$?
+check "sweep --live --view 0 --mcap exits 0 ($rc)" [ "$rc" -eq 0 ] || cat "$TMP/sweep.err"
+check "sweep: the view's URL is printed" grep -q '^view: http://127\.0\.0\.1:[0-9]*/ ' "$TMP/sweep.out"
+check "sweep: the point's run.mcap" \
+  grep -qx "mcap: $TMP/sweep/live/0-tuning_one_way_ms_50/run.mcap" "$TMP/sweep.out"
+view_read_states() {
+  /usr/bin/python3 -c 'import json, sys
+c = json.load(open(sys.argv[1]))["channels"]
+sys.exit(0 if c["/master/state"]["received"] > 0 and c["/slave/state"]["received"] > 0 else 1)' "$1"
+}
+check "sweep: the view read the point's states (its statistics)" view_read_states "$TMP/sweep/view.json"
+check "sweep: no child left" none_left sweep
 
 [ $fail -eq 0 ] && echo "all run view checks passed"
 exit $fail
