@@ -78,6 +78,10 @@ async function collect(url, outPath, seconds, screenshotPath) {
     const shot2 = await plots.screenshot({ type: "png" });
     out.screenshotsDiffer = !Buffer.from(shot1).equals(Buffer.from(shot2));
     out.screenshotBytes = [shot1.length, shot2.length];
+    if (screenshotPath) {
+      await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
+      console.log("screenshot saved: " + screenshotPath);
+    }
     // The redraw rate over the sampling, without screenshots (which stall it).
     const first = JSON.parse(await read());
     const end = Date.now() + seconds * 1000;
@@ -89,10 +93,6 @@ async function collect(url, outPath, seconds, screenshotPath) {
     out.samples.push(last);
     out.frames = last.frames - first.frames;
     out.fps = (1000 * out.frames) / (last.now - first.now);
-    if (screenshotPath) {
-      await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
-      console.log("screenshot saved: " + screenshotPath);
-    }
     // The view restarted (FFTELEOP_RESTART_MARKER: the file that asks the
     // shell to restart it on the same port): the page must reconnect by
     // itself and plot new states.

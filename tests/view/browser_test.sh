@@ -41,10 +41,11 @@ if [ -f "$TMP/restart" ]; then
     --stats-json "$TMP/view.json" >"$TMP/view2.out" 2>"$TMP/view2.log" &
   VIEW=$!
   PIDS="$PIDS $VIEW"
-  echo "ffteleop-view restarted on port $PORT"
+  echo "[$(elapsed)] ffteleop-view restarted on port $PORT"
 fi
 wait "$NODE"
 status=$?
+echo "[$(elapsed)] client done"
 cat "$TMP/client.log"
 check "Chromium opens the page and plots" [ "$status" -eq 0 ] ||
   tail -5 "$TMP/view.log" "$TMP/netem.log" "$TMP/master.log"

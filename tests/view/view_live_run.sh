@@ -39,9 +39,13 @@ wait_pid() {
   wait "$1"
 }
 
+# elapsed: seconds since view_live_start began, for the log.
+elapsed() { echo "$(($(date +%s) - T0)) s"; }
+
 # view_live_start MASTER_SECONDS: sets URL once the view is ready and the
 # master has been running for a second.
 view_live_start() {
+  T0=$(date +%s)
   protoc --include_imports --descriptor_set_out="$TMP/recording.desc" -I "$ROOT/idl" \
     "$ROOT/idl/recording.proto" || { echo "FAIL protoc of idl/recording.proto"; exit 1; }
   "$BIN/ffteleop-slave" --controller tuning --domain "$D1" --duration 60 --record "$TMP/slave.rec" \
@@ -72,7 +76,7 @@ view_live_start() {
     fi
     sleep 0.1
   done
-  echo "ffteleop-view ready: $URL"
+  echo "[$(elapsed)] ffteleop-view ready: $URL"
   i=0  # the master starts once the slave has matched through netem
   until grep -q "forwarding" "$TMP/netem.log"; do
     i=$((i + 1))
@@ -83,12 +87,14 @@ view_live_start() {
     fi
     sleep 0.1
   done
+  echo "[$(elapsed)] netem forwarding: the master runs"
   sleep 1
 }
 
 # view_live_stop: stops the master and the slave (their recordings closed),
 # then netem and the view; checks the view's exit.
 view_live_stop() {
+  echo "[$(elapsed)] stopping"
   kill -TERM "$MASTER" "$SLAVE" 2>/dev/null
   wait_pid "$MASTER" 10
   wait_pid "$SLAVE" 10

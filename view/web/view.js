@@ -388,10 +388,18 @@
         pxAlign: false,
         scales: { x: { time: false, range: () => [xMin, xMax] } },
         series: [{ label: "t [s]", value: (u, v) => (v == null ? "–" : v.toFixed(2)) }].concat(series),
-        axes: [{ label: "t [s]", size: 36 }, { label: yLabel, size: 60 }],
+        axes: [{ label: "t [s]", size: 36 }, { label: yLabel, size: 64, values: tickValues }],
         cursor: { drag: { x: false, y: false } },
       };
       return Object.assign(opts, extra || {});
+    }
+    // Tick labels with as many decimals as the ticks' spacing needs (a small
+    // range around a large value stays readable: 0.01502, 0.01504, ...).
+    function tickValues(u, splits) {
+      const step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1;
+      let decimals = 0;
+      while (decimals < 9 && Math.abs(step * 10 ** decimals - Math.round(step * 10 ** decimals)) > 1e-6) decimals++;
+      return splits.map((v) => (Math.abs(v) >= 1e5 ? v.toExponential(2) : v.toFixed(decimals)));
     }
     // Solid lines only: dashes cost a software-rendered canvas several times more.
     function line(label, stroke) {
