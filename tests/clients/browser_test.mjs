@@ -79,6 +79,8 @@ async function collect(url, outPath, seconds, screenshotPath) {
     out.screenshotsDiffer = !Buffer.from(shot1).equals(Buffer.from(shot2));
     out.screenshotBytes = [shot1.length, shot2.length];
     if (screenshotPath) {
+      // FFTELEOP_SCREENSHOT_DELAY_S: later into the run (the figure of docs/view.md).
+      await sleep(1000 * Number(process.env.FFTELEOP_SCREENSHOT_DELAY_S || 0));
       await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
       console.log("screenshot saved: " + screenshotPath);
     }

@@ -4,9 +4,10 @@
 # tests/clients/browser_test.mjs checks no console or page error, plots that
 # change, >= 20 redraws a second, and the page's last plotted values against
 # the recordings; then the view is restarted on the same port and the page
-# must reconnect by itself (docs/view.md, "Tests"). FFTELEOP_SAVE_SCREENSHOT=1 saves a
-# screenshot to docs/figures/view.png. Skipped (77) without node,
-# node_modules or Chromium.
+# must reconnect by itself (docs/view.md, "Tests").
+# FFTELEOP_SAVE_SCREENSHOT=1 saves a screenshot to docs/figures/view.png
+# (FFTELEOP_SCREENSHOT_DELAY_S seconds into the run, default 0).
+# Skipped (77) without node, node_modules or Chromium.
 # Usage: browser_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
 set -u
 BIN=$1
@@ -25,7 +26,9 @@ SHOT=""
 started=$(date +%s)
 # The master's run (30 s at most) is stopped once the page has been sampled:
 # Chromium may take seconds to start on a loaded machine.
-view_live_start 30
+# FFTELEOP_SCREENSHOT_DELAY_S (with FFTELEOP_SAVE_SCREENSHOT=1) takes the saved
+# screenshot that much later, the master's run longer by as much.
+view_live_start $((30 + ${FFTELEOP_SCREENSHOT_DELAY_S:-0}))
 # The client samples the page, then asks (the marker file) for the view to
 # be restarted on the same port and waits for the page to reconnect.
 FFTELEOP_RESTART_MARKER="$TMP/restart" timeout 120 node "$CLIENT" collect "$URL" "$TMP/got.json" 4 $SHOT \
