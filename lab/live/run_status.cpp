@@ -1,5 +1,8 @@
 #include "lab/live/run_status.hpp"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -138,7 +141,13 @@ struct RunStatus::Impl {
     snapshot.state_age_s = latest_reception_ns > 0
                                ? static_cast<double>(realtime_ns() - latest_reception_ns) * 1e-9
                                : 0.0;
-    const std::string line = format_status_line(snapshot);
+    std::string line = format_status_line(snapshot);
+    // Cut to the terminal's width: a line that wraps is not redrawn in place.
+    winsize size{};
+    if (::ioctl(::fileno(out), TIOCGWINSZ, &size) == 0 && size.ws_col > 1 &&
+        line.size() >= size.ws_col) {
+      line.resize(size.ws_col - 1);
+    }
     std::fprintf(out, "\r%s\x1b[K", line.c_str());
     std::fflush(out);
   }
