@@ -86,6 +86,7 @@ ffteleop_unit_test(site_no_alloc_test SOURCES unit/site_no_alloc_test.cpp suppor
 ffteleop_unit_test(recording_test SOURCES unit/recording_test.cpp LIBS ffteleop_record)
 ffteleop_unit_test(proto_schema_test SOURCES unit/proto_schema_test.cpp LIBS ffteleop_record)
 ffteleop_unit_test(mcap_writer_test SOURCES unit/mcap_writer_test.cpp LIBS ffteleop_lab)
+ffteleop_unit_test(recording_export_test SOURCES unit/recording_export_test.cpp LIBS ffteleop_lab ffteleop_record)
 ffteleop_unit_test(recording_analysis_test SOURCES unit/recording_analysis_test.cpp LIBS ffteleop_lab ffteleop_record)
 ffteleop_unit_test(passivity_recording_test SOURCES unit/passivity_recording_test.cpp LIBS ffteleop_lab ffteleop_record)
 
