@@ -1037,9 +1037,10 @@ TEST(FoxgloveServerLoad, ClientThatNeverReadsStaysBoundedAndOthersKeepUp) {
   EXPECT_EQ(t.malformed, 0u);
   EXPECT_EQ(t.disorder, 0u);
   // The slow client's queue (1 MiB) and the kernel's socket buffers hold a
-  // few MiB; everything else of its 24 MiB is dropped, not kept.
+  // few MiB; the rest of its 24 MiB is dropped, not kept: an unbounded queue
+  // would grow the process by about 19 MiB (measured with the cap: ~1 MiB).
   EXPECT_GE(stats.messages_dropped, kMessages / 2);
-  EXPECT_LT(rss_peak - rss_before, 32u << 20);
+  EXPECT_LT(rss_peak - rss_before, 8u << 20);
   work.reset();
   io.stop();
   client_thread.join();

@@ -368,8 +368,8 @@ class WsSession final : public Connection, public std::enable_shared_from_this<W
     core_->ws_open.push_back(this);
     core_->clients_connected.fetch_add(1);
     core_->clients_total.fetch_add(1);
-    send_control(core_->server_info);
-    send_control(core_->advertise);
+    send_control(core_->server_info, true);
+    send_control(core_->advertise, true);
     write_next();
     read_next();
   }
@@ -517,11 +517,15 @@ class WsSession final : public Connection, public std::enable_shared_from_this<W
                              std::to_string(core_->options.client_queue_bytes) + " bytes)")));
   }
 
-  // Text messages of the server: past a full data queue by kControlSlack at most.
-  void send_control(std::shared_ptr<const std::string> text) {
+  // Text messages of the server: past a full data queue by kControlSlack at
+  // most, the greetings (`always`) whatever their size.
+  void send_control(std::shared_ptr<const std::string> text, bool always = false) {
     Outgoing out;
     out.body = std::move(text);
-    if (queued_bytes_ + out.bytes() > core_->options.client_queue_bytes + kControlSlack) return;
+    if (!always &&
+        queued_bytes_ + out.bytes() > core_->options.client_queue_bytes + kControlSlack) {
+      return;
+    }
     push(std::move(out));
   }
 
@@ -774,6 +778,9 @@ void Core::on_accept(beast::error_code ec, tcp::socket socket) {
     beast::error_code ignored;
     socket.close(ignored);
   } else {
+    // Small frames at 1 kHz: no Nagle delay behind the peer's delayed ACKs.
+    beast::error_code ignored;
+    socket.set_option(tcp::no_delay(true), ignored);
     auto session = std::make_shared<HttpSession>(shared_from_this(), std::move(socket));
     connections.emplace(session.get(), session);
     session->start();
