@@ -22,7 +22,7 @@ namespace ffteleop::view {
 
 struct ServerOptions {
   std::string bind_address = "127.0.0.1";  // loopback unless the user asks otherwise
-  std::uint16_t port = 8765;                // 0: an ephemeral port (see port())
+  std::uint16_t port = 8765;               // 0: an ephemeral port (see port())
   // Directory of the web page (index.html and what it loads). Its files are
   // read once, at construction, into memory; only those paths are served.
   std::string web_root;
@@ -32,13 +32,13 @@ struct ServerOptions {
 };
 
 struct ServerStats {
-  std::uint64_t clients_connected = 0;     // now
-  std::uint64_t clients_total = 0;         // accepted since start
-  std::uint64_t clients_refused = 0;       // over max_clients, or not a valid upgrade
-  std::uint64_t messages_published = 0;    // publish() calls
-  std::uint64_t messages_sent = 0;         // message frames handed to clients' sockets
-  std::uint64_t messages_dropped = 0;      // frames a full client queue refused
-  std::uint64_t protocol_errors = 0;       // malformed or unknown client requests
+  std::uint64_t clients_connected = 0;   // now
+  std::uint64_t clients_total = 0;       // accepted since start
+  std::uint64_t clients_refused = 0;     // over max_clients, or not a valid upgrade
+  std::uint64_t messages_published = 0;  // publish() calls
+  std::uint64_t messages_sent = 0;       // message frames handed to clients' sockets
+  std::uint64_t messages_dropped = 0;    // frames a full client queue refused
+  std::uint64_t protocol_errors = 0;     // malformed or unknown client requests
   std::uint64_t http_requests = 0;
 };
 
