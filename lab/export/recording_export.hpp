@@ -12,6 +12,18 @@
 // exist even when empty, and any other stream gets its channel at its first
 // record.
 //
+// Messages: encoding "protobuf", the schema the record's own message of
+// idl/recording.proto (ffteleop.record.CommandReceived, ...) as a
+// FileDescriptorSet, the data that message serialized (no crc32c). Times
+// (uint64 ns): log time = the recording host's own stamp of the record
+// (reception_stamp_ns of a received sample, send_stamp_ns of a sent command,
+// stamp_ns of a sent state, a slave step, an event; the header's
+// start_realtime_ns); publish time = the sample's stamp_ns (the sender's
+// clock), or the log time when that is not positive (MCAP's rule for an
+// unknown publish time). A log time that is not positive is refused (see
+// export_mcap). sequence = the channel's own counter from 0. The header is
+// also a Metadata record "ffteleop.<name>.header".
+//
 // A recording cut short or damaged is exported up to its last good record and
 // the reader's diagnosis is returned in ExportSummary::warnings: the caller
 // must print them (ffteleop export prints them on stderr).
@@ -44,9 +56,14 @@ struct ExportSummary {
 // renamed at the end).
 ExportSummary export_mcap(const std::vector<std::string>& recordings, const std::string& mcap_path);
 
-// Writes `dir`/<name>_<stream>.csv for every stream above (created if needed):
-// a header row, then one row per record in file order. Throws like
-// export_mcap; no file of a failed export is left behind.
+// Writes `dir`/<name>_<stream>.csv for every stream above (created if needed)
+// and `dir`/<name>_header.csv (field,value rows): a header row, then one row
+// per record in file order: log_time_ns (the raw signed stamp: no stamp is
+// refused here), then one column per scalar field, nested fields joined with
+// '.', diagnostic_values.<diagnostic name>, numbers in their shortest exact
+// form, enums by name, booleans true/false. Throws like export_mcap for bad
+// input and write errors; no file of a failed export is left behind (each is
+// written as .tmp and renamed once all are complete).
 ExportSummary export_csv(const std::vector<std::string>& recordings, const std::string& dir);
 
 }  // namespace ffteleop
