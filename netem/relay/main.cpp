@@ -24,6 +24,7 @@
 #include <sys/prctl.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -446,6 +447,7 @@ int run(int argc, char** argv) {
   const std::uint64_t stats_stream_id = draw_stream_id();
   std::uint64_t stats_published = 0;       // publications (both directions each)
   std::uint64_t stats_write_failures = 0;  // samples the writer refused
+  std::int64_t stats_publish_max_ns = 0;   // longest publication on the forwarding thread
   std::cerr << "ffteleop-netem: slave matched on domain " << options.slave_domain << "; forwarding"
             << std::endl;
 
@@ -500,9 +502,11 @@ int run(int argc, char** argv) {
       static_cast<std::int64_t>(std::llround(options.publish_stats_s * 1e9)));
   auto publish_stats = [&] {
     ++stats_published;
+    const std::int64_t begin_ns = rt::monotonic_ns();
     const std::int64_t stamp = rt::realtime_ns();
     bool ok = stats_writer->write(forward.stats_sample(stats_stream_id, stats_published, stamp));
     ok = stats_writer->write(backward.stats_sample(stats_stream_id, stats_published, stamp)) && ok;
+    stats_publish_max_ns = std::max(stats_publish_max_ns, rt::monotonic_ns() - begin_ns);
     if (ok) return;
     if (stats_write_failures++ == 0) {
       program.notices().push(
@@ -551,6 +555,7 @@ int run(int argc, char** argv) {
          << ", \"netem_stats\": {\"publishing\": " << (stats_writer ? "true" : "false")
          << ", \"stream_id\": " << stats_stream_id << ", \"published\": " << stats_published
          << ", \"write_failures\": " << stats_write_failures
+         << ", \"publish_max_us\": " << static_cast<double>(stats_publish_max_ns) * 1e-3
          << "}, \"stop_signal\": " << stop_signal << "}\n";  // stop_signal stays last
     if (!json) {
       std::cerr << "ffteleop-netem: cannot write " << options.stats_json_path << "\n";

@@ -1,8 +1,10 @@
 // ffteleop-netem publishes its statistics on ffteleop/netem_stats (the
 // master-side domain) about once per second, and the last samples carry the
-// counters of its --stats-json at exit. This process plays master and slave:
-// it writes commands and states at 1 kHz for 2.5 s, then goes quiet, so the
-// counters no longer move before netem's last publications. About 8 s.
+// counters of its --stats-json at exit. netem runs with --rt as in the live
+// tests (a warning only where that is not permitted). This process plays
+// master and slave: it writes commands and states at 1 kHz for 2.5 s, then
+// goes quiet, so the counters no longer move before netem's last
+// publications. About 8 s.
 #include <unistd.h>
 
 #include <algorithm>
@@ -66,9 +68,9 @@ TEST(NetemStatsLiveTest, PublishedAboutOncePerSecondWithTheCountersOfItsStatsJso
   CommandReader commands_in(slave);
   StateWriter states_out(slave);
   ffteleop::testing::ChildProcess netem(
-      {FFTELEOP_NETEM, "--master-domain", std::to_string(master_domain.id()), "--slave-domain",
-       std::to_string(slave_domain.id()), "--forward", forward_spec, "--backward", backward_spec,
-       "--duration", "6", "--stats-interval-s", "0", "--stats-json", json_path,
+      {FFTELEOP_NETEM, "--rt", "--master-domain", std::to_string(master_domain.id()),
+       "--slave-domain", std::to_string(slave_domain.id()), "--forward", forward_spec, "--backward",
+       backward_spec, "--duration", "6", "--stats-interval-s", "0", "--stats-json", json_path,
        "--wait-for-slave-ms", "20000"},
       (dir / "netem.log").string());
   Participant master(options_for(master_domain, "test-master"));
@@ -152,8 +154,12 @@ TEST(NetemStatsLiveTest, PublishedAboutOncePerSecondWithTheCountersOfItsStatsJso
   EXPECT_NEAR(median_s, 1.0, 0.02);
   EXPECT_GT(periods_s.front(), 0.5);
   EXPECT_LT(periods_s.back(), 1.5);
-  std::printf("netem_stats: %zu samples, %g publications, period median %.4f s (%.4f..%.4f)\n",
-              received.size(), published, median_s, periods_s.front(), periods_s.back());
+  const double publish_max_us = json_number(json, "netem_stats", "publish_max_us");
+  EXPECT_GE(publish_max_us, 0.0);  // reported (how long it held the forwarding thread)
+  std::printf(
+      "netem_stats: %zu samples, %g publications, period median %.4f s (%.4f..%.4f), longest "
+      "publication on the forwarding thread %.1f us\n",
+      received.size(), published, median_s, periods_s.front(), periods_s.back(), publish_max_us);
 
   // The last pair: traffic ended over 2 s before, so nothing moved since and
   // its counters are those of --stats-json at exit.
