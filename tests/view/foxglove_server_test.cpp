@@ -992,11 +992,10 @@ TEST(FoxgloveServer, StopClosesClientsAndRunReturns) {
 // ------------------------------------------------------------------ load
 
 TEST(FoxgloveServerLoad, ClientThatNeverReadsStaysBoundedAndOthersKeepUp) {
-  constexpr std::size_t kQueue = 1u << 20;
   constexpr std::size_t kPayload = 8 * 1024;
-  constexpr std::uint64_t kMessages = 3000;  // 3 s at 1 kHz: 24 MiB per subscriber
+  constexpr std::uint64_t kMessages = 4000;  // 4 s at 1 kHz: 32 MiB per subscriber
   ServerOptions options;
-  options.client_queue_bytes = kQueue;
+  ASSERT_EQ(options.client_queue_bytes, 4u << 20);  // the default: 0.5 s of this stream
   ServerRunner runner(options);
   asio::io_context io;
   WsClient slow(io), reader(io);
@@ -1036,11 +1035,11 @@ TEST(FoxgloveServerLoad, ClientThatNeverReadsStaysBoundedAndOthersKeepUp) {
   EXPECT_GE(received, 0.99);
   EXPECT_EQ(t.malformed, 0u);
   EXPECT_EQ(t.disorder, 0u);
-  // The slow client's queue (1 MiB) and the kernel's socket buffers hold a
-  // few MiB; the rest of its 24 MiB is dropped, not kept: an unbounded queue
-  // would grow the process by about 19 MiB (measured with the cap: ~1 MiB).
+  // The slow client's queue (4 MiB) and the kernel's socket buffers hold
+  // about 9 MiB; the rest of its 32 MiB is dropped, not kept: an unbounded
+  // queue would grow the process by about 27 MiB.
   EXPECT_GE(stats.messages_dropped, kMessages / 2);
-  EXPECT_LT(rss_peak - rss_before, 8u << 20);
+  EXPECT_LT(rss_peak - rss_before, 12u << 20);
   work.reset();
   io.stop();
   client_thread.join();
@@ -1085,6 +1084,7 @@ TEST(FoxgloveServerLoad, HundredClientsAllReceive) {
   std::thread client_thread([&] { io.run(); });
   std::this_thread::sleep_for(1s);
   const std::uint64_t target = publisher.count();
+  const auto catch_up_start = std::chrono::steady_clock::now();
   const bool all = eventually(
       [&] {
         for (auto& c : clients) {
@@ -1092,8 +1092,10 @@ TEST(FoxgloveServerLoad, HundredClientsAllReceive) {
         }
         return true;
       },
-      5s);
+      20s);  // about 0.1 s idle; the bound is for a loaded machine
   EXPECT_TRUE(all);
+  const double catch_up_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - catch_up_start).count();
   std::uint64_t min_frames = UINT64_MAX;
   for (int i = 0; i < kClients; ++i) {
     const Tally t = clients[i]->tally();
@@ -1103,8 +1105,8 @@ TEST(FoxgloveServerLoad, HundredClientsAllReceive) {
     EXPECT_GE(t.frames, 500u) << i;
     min_frames = std::min(min_frames, t.frames);
   }
-  std::printf("100 clients: each got >= %llu frames, dropped %llu\n",
-              static_cast<unsigned long long>(min_frames),
+  std::printf("100 clients: each got >= %llu frames, caught up in %.2f s, dropped %llu\n",
+              static_cast<unsigned long long>(min_frames), catch_up_s,
               static_cast<unsigned long long>(runner.stats().messages_dropped));
   EXPECT_EQ(runner.stats().messages_dropped, 0u);
   work.reset();

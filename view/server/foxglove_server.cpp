@@ -356,7 +356,9 @@ class WsSession final : public Connection, public std::enable_shared_from_this<W
     std::array<char, kFrameHeaderBytes> header{};
     std::size_t header_size = 0;
     std::shared_ptr<const std::string> body;
-    std::size_t bytes() const { return header_size + body->size(); }
+    // What the entry holds, its own size included: small messages count
+    // their overhead too (the payload is shared, counted in every queue).
+    std::size_t bytes() const { return sizeof(Outgoing) + header_size + body->size(); }
   };
 
   void on_handshake(beast::error_code ec) {
