@@ -13,7 +13,7 @@
 // - The page draws the last WINDOW_S seconds with uPlot on
 //   requestAnimationFrame: the worker sends the window's rows about every
 //   FRAME_MS while data arrives, and the page draws the newest at the next
-//   animation frame.
+//   animation frame (a frame not drawn by then is superseded).
 //
 // For tests: window.ffteleopView = { frames, last: { state, command, link,
 // netem }, ... }, `last` being the newest rows of the frame last drawn (stamps
@@ -207,19 +207,21 @@
         last: JSON.parse(JSON.stringify(last)), stats,
       };
     }
-    // Frames are pushed every FRAME_MS while there is new data, with at most
-    // two not yet drawn (the page acknowledges each it draws).
-    let unacked = 0;
-    setInterval(() => {
-      if (dirty && unacked < 2) {
-        dirty = false;
-        unacked++;
-        self.postMessage(snapshot());
-      }
-    }, FRAME_MS);
-    self.onmessage = (ev) => {
-      if (ev.data && ev.data.op === "drawn") unacked = Math.max(0, unacked - 1);
-    };
+    // A frame is pushed at most every FRAME_MS while there is new data: from
+    // the message handler (a worker busy with messages may run its timers
+    // late) and from a timer (when messages stop). The page draws the newest.
+    let lastFrameAt = -Infinity;
+    function sendFrame(now) {
+      dirty = false;
+      lastFrameAt = now;
+      self.postMessage(snapshot());
+    }
+    function maybeSendFrame() {
+      if (!dirty) return;
+      const now = performance.now();
+      if (now - lastFrameAt >= FRAME_MS) sendFrame(now);
+    }
+    setInterval(maybeSendFrame, FRAME_MS / 3);
     let lastRateAt = Date.now();
     setInterval(() => {
       const now = Date.now(), dt = (now - lastRateAt) / 1000;
@@ -300,6 +302,7 @@
         return;
       }
       sub.handler(msg, stamp);
+      maybeSendFrame();
     }
     function connect() {
       const url = (self.location.protocol === "https:" ? "wss://" : "ws://") + self.location.host + "/";
@@ -523,8 +526,7 @@
     w.onmessage = (ev) => {
       const m = ev.data;
       if (m.op === "frame") {
-        if (pending) w.postMessage({ op: "drawn" });  // superseded: never drawn, acknowledged
-        pending = m;
+        pending = m;  // a frame not drawn yet is superseded
       } else if (m.op === "conn") {
         applyStats(m.stats);
         setConn(m.state, m.text);
@@ -535,7 +537,6 @@
         const f = pending;
         pending = null;
         draw(f);
-        w.postMessage({ op: "drawn" });
       }
       if (now - lastText >= TEXT_MS) {
         lastText = now;
