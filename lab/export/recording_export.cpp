@@ -603,6 +603,13 @@ std::unique_ptr<TmpFile> write_header_csv(const std::string& path, const Recordi
 ExportSummary export_mcap(const std::vector<std::string>& recordings,
                           const std::string& mcap_path) {
   std::vector<Source> sources = open_sources(recordings);
+  // The rename at the end would replace a recording given as the output.
+  for (const Source& s : sources) {
+    std::error_code ec;
+    if (fs::equivalent(s.path, mcap_path, ec)) {
+      throw std::runtime_error(mcap_path + ": is one of the recordings being exported");
+    }
+  }
   return McapExport(mcap_path, sources).run();
 }
 

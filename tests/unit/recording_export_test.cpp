@@ -216,5 +216,19 @@ TEST_F(RecordingExportTest, NotARecordingIsRefusedAndNothingIsWritten) {
   EXPECT_THROW(export_mcap({}, out), std::runtime_error);
 }
 
+TEST_F(RecordingExportTest, TheOutputCannotBeARecording) {
+  const std::string rec = path("slave.rec");
+  { RecordingWriter w(rec, header("slave"), sync()); }
+  const auto size = fs::file_size(rec);
+  try {
+    export_mcap({rec}, rec);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is one of the recordings"), std::string::npos);
+  }
+  EXPECT_EQ(fs::file_size(rec), size);
+  EXPECT_FALSE(fs::exists(rec + ".tmp"));
+}
+
 }  // namespace
 }  // namespace ffteleop
