@@ -1,7 +1,8 @@
 // No heap allocation on the 1 kHz path, DDS part (docs/realtime.md): after a
 // warm-up, CommandReader::take and StateReader::take into a preallocated batch
 // allocate nothing on the calling thread, nor do CommandWriter::write and
-// StateWriter::write; status() neither. A writer and a reader on two
+// StateWriter::write; status() neither; NetemStatsReader::take neither
+// (NetemStatsWriter::write is only counted). A writer and a reader on two
 // participants of this process, over the loopback UDP transport of the
 // profiles (intra-process delivery is off). Fast DDS's own threads allocate
 // as they like: only the calling thread is counted
@@ -10,6 +11,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <optional>
 #include <thread>
 
@@ -63,8 +65,9 @@ bool round(Writer& writer, Reader& reader, const Sample& sample,
   }
 }
 
+// `write_may_allocate`: only take() is held to zero; write()'s count is printed.
 template <typename Writer, typename Reader, typename Sample>
-void expect_no_alloc(Participant& a, Participant& b) {
+void expect_no_alloc(Participant& a, Participant& b, bool write_may_allocate = false) {
   std::int64_t creation_allocs = 0;
   std::optional<Writer> made_writer;
   {
@@ -91,6 +94,11 @@ void expect_no_alloc(Participant& a, Participant& b) {
   }
   EXPECT_LT(lost, kCounted / 10) << "samples never arrived: the counts mean little";
   EXPECT_EQ(take_allocs, 0) << "allocations in " << kCounted << " take() polls' worth";
+  if (write_may_allocate) {
+    std::printf("%lld allocations in %d write()s\n", static_cast<long long>(write_allocs),
+                kCounted);
+    return;
+  }
   EXPECT_EQ(write_allocs, 0) << "allocations in " << kCounted << " write()s";
 }
 
@@ -114,6 +122,17 @@ TEST_F(NoAllocDdsTest, StateWriteAndTake) {
   Participant slave(options_for(domain_, "no-alloc-slave"));
   Participant master(options_for(domain_, "no-alloc-master"));
   expect_no_alloc<StateWriter, StateReader, SlaveState>(slave, master);
+}
+
+// ffteleop/netem_stats: a viewer's take() allocates nothing either. write()
+// does (Fast DDS 2.9's reliable asynchronous writer: 5 per write measured),
+// which netem's forwarding thread affords once a second, as it does the
+// statistics line; so it is only counted.
+TEST_F(NoAllocDdsTest, NetemStatsWriteAndTake) {
+  if (!AllocationCounter::available()) return;
+  Participant netem(options_for(domain_, "no-alloc-netem"));
+  Participant view(options_for(domain_, "no-alloc-view"));
+  expect_no_alloc<NetemStatsWriter, NetemStatsReader, NetemStatsSample>(netem, view, true);
 }
 
 }  // namespace
