@@ -187,7 +187,8 @@ class OperatorForceReader {
 // and TRANSIENT_LOCAL in the default profiles, so that a reader joining late
 // gets the writer's last samples (one per direction). The topic is created on
 // the participant when the first of these is, as for ffteleop/operator_force.
-// write() is not for a real-time loop: a reliable writer may wait for its
+// write() is not for a 1 kHz loop: it allocates (5 per write measured,
+// tests/dds/no_alloc_dds_test.cpp), and a reliable writer may wait for its
 // history (never longer than the profile's max_blocking_time).
 class NetemStatsWriter {
  public:
