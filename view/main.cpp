@@ -46,6 +46,8 @@ int run(int argc, char** argv) {
   server_options.bind_address = options.bind_address;
   server_options.port = options.port;
   server_options.web_root = options.web_root;
+  server_options.client_queue_bytes = options.client_queue_bytes;
+  server_options.max_clients = options.max_clients;
   FoxgloveServer server(io, server_options, make_channel_specs(options.slave_domain.has_value()));
 
   auto sources = std::make_unique<DdsSources>(

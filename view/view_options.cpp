@@ -29,6 +29,8 @@ void check_domain(const char* option, int domain) {
 
 bool ViewOptions::parse(int argc, char** argv) {
   int port_value = port;
+  long queue_kib = static_cast<long>(client_queue_bytes >> 10);
+  long max_clients_value = static_cast<long>(max_clients);
   int slave_domain_value = -1;
   NetworkCli network_cli;
   po::options_description options(
@@ -56,6 +58,11 @@ bool ViewOptions::parse(int argc, char** argv) {
       "stop after this many seconds (0: until SIGINT/SIGTERM)")(
       "stats-json", po::value(&stats_json_path),
       "write the counters (per channel, server) as JSON here at exit")(
+      "client-queue-kib", po::value(&queue_kib)->default_value(queue_kib),
+      "what may wait for one client, KiB (64..1048576); beyond it that client's newest "
+      "messages are dropped and counted")(
+      "max-clients", po::value(&max_clients_value)->default_value(max_clients_value),
+      "clients served at once (1..4096); more are refused with HTTP 503")(
       "dds-profiles", po::value(&dds_profiles),
       "Fast DDS XML profiles file (default: deploy/dds/ffteleop_profiles.xml)");
   network_cli.add_to(options, "view");
@@ -77,6 +84,14 @@ bool ViewOptions::parse(int argc, char** argv) {
   port = static_cast<std::uint16_t>(port_value);
   if (const auto problem = bind_problem(bind_address)) throw po::error(*problem);
   if (duration_s < 0) throw po::error("--duration must be >= 0");
+  if (queue_kib < 64 || queue_kib > 1048576) {
+    throw po::error("--client-queue-kib " + std::to_string(queue_kib) + ": expected 64..1048576");
+  }
+  client_queue_bytes = static_cast<std::size_t>(queue_kib) << 10;
+  if (max_clients_value < 1 || max_clients_value > 4096) {
+    throw po::error("--max-clients " + std::to_string(max_clients_value) + ": expected 1..4096");
+  }
+  max_clients = static_cast<std::size_t>(max_clients_value);
   if (web_root.empty()) web_root = default_web_root();
   if (const auto problem = web_root_problem(web_root)) throw po::error(*problem);
   network = network_cli.resolve();

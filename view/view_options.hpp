@@ -3,6 +3,7 @@
 // takes (common/edge/cli/network_cli.hpp; --secure uses the `view` identity).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -19,7 +20,9 @@ struct ViewOptions {
   std::string web_root;       // holds index.html (checked)
   double duration_s = 0.0;    // 0: until SIGINT/SIGTERM
   std::string stats_json_path;
-  std::string dds_profiles;  // empty: the installed/source default
+  std::string dds_profiles;                   // empty: the installed/source default
+  std::size_t client_queue_bytes = 4u << 20;  // per client (docs/view.md, "Server")
+  std::size_t max_clients = 256;
   dds::NetworkOptions network;
 
   // False after --help/--version (printed). Throws

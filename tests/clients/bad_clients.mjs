@@ -122,11 +122,15 @@ function stuckClient() {
   socket.on("data", (chunk) => {
     if (subscribed) return;
     buffered = Buffer.concat([buffered, chunk]);
+    // The advertise is a text frame of under 64 KiB, unmasked from the
+    // server: take the channel ids out of it.
     const text = buffered.toString("latin1");
     const at = text.indexOf('"op":"advertise"');
     if (at < 0) return;
-    // Channel ids 1..64 (unknown ones are refused with a status, harmless).
-    const subscriptions = Array.from({ length: 64 }, (_, i) => ({ id: i + 1, channelId: i + 1 }));
+    const end = text.indexOf("]}", at);
+    if (end < 0) return;
+    const ids = [...text.slice(at, end).matchAll(/"id":(\d+)/g)].map((m) => Number(m[1]));
+    const subscriptions = ids.map((channelId, i) => ({ id: i + 1, channelId }));
     const payload = Buffer.from(JSON.stringify({ op: "subscribe", subscriptions }));
     const mask = crypto.randomBytes(4);
     const header =
@@ -145,6 +149,10 @@ function stuckClient() {
 const rssStart = rssKb();
 const before = await withTimeout(goodClient(1000), 10000, "first client");
 if (before === 0) fail("a well-behaved client received no message before the storm");
+
+// A client that never reads, open for the whole storm (the view's queue for
+// it fills and its messages are dropped: the shell wrapper checks the count).
+const stuck = stuckClient();
 
 // 1. Malformed and unknown requests: each answered with an error status.
 const requests = [
@@ -170,10 +178,7 @@ await rawSend(Buffer.from("\x16\x03\x01 this is TLS, or noise\r\n\r\n"), 200);
 await rawSend(Buffer.from("GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\n"), 200);  // cut short
 await rawSend(crypto.randomBytes(4096), 200);
 
-// 2. A client that never reads, kept open for the rest of the storm.
-const stuck = stuckClient();
-
-// 3. 100 clients at once, all subscribed to the slave's state.
+// 2. 100 clients at once, all subscribed to the slave's state.
 const hundred = await withTimeout(
   Promise.all(Array.from({ length: 100 }, () => goodClient(2000, ["/state", "/slave/state"]))),
   30000,
@@ -182,7 +187,7 @@ const hundred = await withTimeout(
 const starved = hundred.filter((n) => n === 0).length;
 if (starved > 0) fail(`${starved} of 100 simultaneous clients received nothing`);
 
-// 4. 1,000 clients connecting and leaving, ten at a time; every fourth leaves
+// 3. 1,000 clients connecting and leaving, ten at a time; every fourth leaves
 // mid-handshake, every fourth right after subscribing.
 let cycles = 0;
 const cycle = (i) =>

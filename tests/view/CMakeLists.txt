@@ -36,13 +36,30 @@ endif()
 # without node, tests/clients/node_modules or Chromium (deploy/install-deps.sh).
 add_test(NAME protobuf_decode COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/protobuf_decode_test.sh)
 set_tests_properties(protobuf_decode PROPERTIES LABELS unit TIMEOUT 60 SKIP_RETURN_CODE 77)
+# Both run through rerun_on_stall.sh (docs/testing.md, "Live verdicts"): a
+# failure while the run's recordings show a stall of a 1 kHz loop (a starved
+# machine: the browser's redraw rate falls with it) is run once more.
 if(FFTELEOP_BUILD_LIVE_TESTS)
+  set(view_rerun ${CMAKE_SOURCE_DIR}/tests/support/rerun_on_stall.sh
+    --evidence $<TARGET_FILE:stall_evidence> --log ${CMAKE_BINARY_DIR}/Testing/reruns.log
+    --tmp ${CMAKE_BINARY_DIR}/Testing/live-tmp --attempt-timeout 150 --)
   add_test(NAME view_foxglove_client
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_client_test.sh ${CMAKE_BINARY_DIR}/bin 218)
-  set_tests_properties(view_foxglove_client PROPERTIES LABELS live TIMEOUT 180 RUN_SERIAL TRUE
+    COMMAND ${view_rerun} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_client_test.sh ${CMAKE_BINARY_DIR}/bin 218)
+  set_tests_properties(view_foxglove_client PROPERTIES LABELS live TIMEOUT 360 RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77)
   add_test(NAME view_browser
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.sh ${CMAKE_BINARY_DIR}/bin 220)
-  set_tests_properties(view_browser PROPERTIES LABELS live TIMEOUT 180 RUN_SERIAL TRUE
+    COMMAND ${view_rerun} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.sh ${CMAKE_BINARY_DIR}/bin 220)
+  set_tests_properties(view_browser PROPERTIES LABELS live TIMEOUT 360 RUN_SERIAL TRUE
+    SKIP_RETURN_CODE 77)
+endif()
+
+# Bad clients (tests/clients/bad_clients.mjs) against the view during a live
+# run of master and slave --rt on domain 222: the view survives with bounded
+# memory and the slave's recording shows its loop unaffected.
+if(FFTELEOP_BUILD_LIVE_TESTS)
+  add_test(NAME view_bad_clients
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_clients_live_test.sh ${CMAKE_BINARY_DIR}/bin
+      $<TARGET_FILE:stall_evidence> 222)
+  set_tests_properties(view_bad_clients PROPERTIES LABELS live TIMEOUT 240 RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77)
 endif()

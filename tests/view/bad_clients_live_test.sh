@@ -25,7 +25,9 @@ fi
   >"$TMP/slave.log" 2>&1 &
 SLAVE=$!
 PIDS="$PIDS $SLAVE"
-"$BIN/ffteleop-view" --domain "$DOMAIN" --port 0 --stats-json "$TMP/view.json" \
+# A small per-client queue, so that the client that never reads fills it
+# within the storm (the default is 4 MiB).
+"$BIN/ffteleop-view" --domain "$DOMAIN" --port 0 --client-queue-kib 64 --stats-json "$TMP/view.json" \
   >"$TMP/view.out" 2>"$TMP/view.log" &
 VIEW=$!
 PIDS="$PIDS $VIEW"
@@ -54,6 +56,9 @@ wait "$SLAVE" 2>/dev/null
 kill -TERM "$VIEW"
 check "ffteleop-view stops cleanly on SIGTERM" wait "$VIEW"
 [ -f "$TMP/view.json" ] && echo "view statistics: $(tr -d '\n' <"$TMP/view.json")"
+dropped=$(sed -n 's/.*"messages_dropped": *\([0-9]*\).*/\1/p' "$TMP/view.json")
+check "the client that never read had messages dropped, not queued without bound ($dropped dropped)" \
+  test "${dropped:-0}" -gt 0
 
 # The slave's own record of the storm.
 "$BIN/ffteleop" export "$TMP/slave.rec" --csv "$TMP/csv" >/dev/null ||
