@@ -8,9 +8,11 @@
 //     SECONDS, takes two screenshots of the plots 1 s apart; saves one to
 //     SCREENSHOT.png when given.
 //   node browser_test.mjs check OUT.json DESCRIPTOR_SET SLAVE.rec MASTER.rec
-//     no console or page error; the two screenshots differ; >= 20 redraws a
-//     second; every sampled last state (and command) is the recorded sample
-//     with its seq and stamp, value for value.
+//     no console or page error; >= 20 redraws a second once the page has
+//     caught up with the streams; the plotted state < 1 s behind the slave;
+//     the two screenshots differ; every sampled last state (and command) is
+//     the recorded sample with its seq and stamp, value for value; after the
+//     view's restart the page reconnected by itself.
 // Chromium: $CHROMIUM or /usr/bin/chromium, headless, --no-sandbox (root), and
 // no network but the view's own address.
 import { writeFileSync, readFileSync } from "node:fs";
@@ -68,10 +70,38 @@ async function collect(url, outPath, seconds, screenshotPath) {
       window.ffteleopView.last.command && window.ffteleopView.frames > 2, { timeout: 40000, polling: 100 });
     out.loadMs = Date.now() - t0;
 
+    // Each read also gives the page's lag: the host's clock now minus the
+    // newest plotted state's stamp (the slave runs on this host, same clock).
     const read = () => page.evaluate(() => JSON.stringify({ now: performance.now(), frames: window.ffteleopView.frames,
       last: window.ffteleopView.last, rate: window.ffteleopView.rate, rates: window.ffteleopView.rates,
       connections: window.ffteleopView.connections, decodeErrors: window.ffteleopView.decodeErrors,
-      drawMs: window.ffteleopView.drawMs, messages: window.ffteleopView.messages }));
+      drawMs: window.ffteleopView.drawMs, messages: window.ffteleopView.messages, flushes: window.ffteleopView.flushes,
+      wallNs: String(BigInt(Math.round((performance.timeOrigin + performance.now()) * 1e3)) * 1000n) }));
+    const lagMs = (r) => (r.last.state ? Number(BigInt(r.wallNs) - BigInt(r.last.state.stamp_ns)) / 1e6 : Infinity);
+    // A page that has just started (Chromium compiling, the first layouts) may
+    // fall behind the 1 kHz streams and then read the view's queue faster
+    // than real time for a while: the redraw rate is measured once it has
+    // caught up (lag < 500 ms; 20 s at most, the lag is reported either way).
+    const caughtUpBy = Date.now() + 20000;
+    let r0 = JSON.parse(await read());
+    while (lagMs(r0) >= 500 && Date.now() < caughtUpBy) {
+      await sleep(200);
+      r0 = JSON.parse(await read());
+    }
+    out.caughtUpMs = Date.now() - t0;
+    const first = JSON.parse(await read());
+    const end = Date.now() + seconds * 1000;
+    while (Date.now() < end) {
+      out.samples.push(JSON.parse(await read()));
+      await sleep(250);
+    }
+    const last = JSON.parse(await read());
+    out.samples.push(last);
+    out.frames = last.frames - first.frames;
+    out.fps = (1000 * out.frames) / (last.now - first.now);
+    const lags = out.samples.map(lagMs).sort((a, b) => a - b);
+    out.lagMs = { median: lags[Math.floor(lags.length / 2)], max: lags[lags.length - 1] };
+    // Then the plots must move: two screenshots 1 s apart differ.
     const plots = await page.$("#plots");
     const shot1 = await plots.screenshot({ type: "png" });
     await sleep(1000);
@@ -84,17 +114,6 @@ async function collect(url, outPath, seconds, screenshotPath) {
       await page.screenshot({ path: screenshotPath, type: "png", fullPage: true });
       console.log("screenshot saved: " + screenshotPath);
     }
-    // The redraw rate over the sampling, without screenshots (which stall it).
-    const first = JSON.parse(await read());
-    const end = Date.now() + seconds * 1000;
-    while (Date.now() < end) {
-      out.samples.push(JSON.parse(await read()));
-      await sleep(250);
-    }
-    const last = JSON.parse(await read());
-    out.samples.push(last);
-    out.frames = last.frames - first.frames;
-    out.fps = (1000 * out.frames) / (last.now - first.now);
     // The view restarted (FFTELEOP_RESTART_MARKER: the file that asks the
     // shell to restart it on the same port): the page must reconnect by
     // itself and plot new states.
@@ -127,7 +146,8 @@ async function collect(url, outPath, seconds, screenshotPath) {
   const l = out.samples[out.samples.length - 1];
   console.log(`collected ${out.samples.length} samples, ${out.fps.toFixed(1)} redraws/s (a redraw ` +
     `${l.drawMs.toFixed(1)} ms), ${l.rate} messages/s to the page (${JSON.stringify(l.rates)}), page loaded and ` +
-    `plotting in ${out.loadMs} ms`);
+    `plotting in ${out.loadMs} ms, caught up (lag < 500 ms) in ${out.caughtUpMs} ms, then the plotted state ` +
+    `${out.lagMs.median.toFixed(0)} ms (median, max ${out.lagMs.max.toFixed(0)} ms) behind the slave's clock`);
 }
 
 function check(outPath, descPath, slaveRec, masterRec) {
@@ -151,6 +171,8 @@ function check(outPath, descPath, slaveRec, masterRec) {
     `elsewhere: ${got.blockedRequests.join(", ") || "none"})`);
   verdict(got.screenshotsDiffer === true, `two screenshots of the plots 1 s apart differ (${got.screenshotBytes.join(" and ")} bytes)`);
   verdict(got.fps >= 20, `${got.fps.toFixed(1)} redraws per second (>= 20)`);
+  verdict(got.lagMs.median < 1000, `the plotted state is live: ${got.lagMs.median.toFixed(0)} ms behind the slave's ` +
+    `clock (median over the samples, < 1000 ms; max ${got.lagMs.max.toFixed(0)} ms)`);
   if (got.reconnect) {
     verdict(got.reconnect.ok, `the view restarted on its port: the page reconnected and plotted new states in ` +
       `${(got.reconnect.ms / 1000).toFixed(1)} s` + (got.reconnect.ok ? `, then ${got.reconnect.fps.toFixed(1)} ` +
@@ -161,7 +183,9 @@ function check(outPath, descPath, slaveRec, masterRec) {
   }
   const s = got.samples;
   verdict(s.every((x) => x.decodeErrors === 0), "the page decoded every message");
-  verdict(s.every((x) => x.connections === 1), "one connection, never lost");
+  verdict(s.every((x) => x.connections === s[0].connections), `one connection while sampling, never lost (` +
+    `${s[0].connections - 1} reconnections before, to drop a queue the starting page had fallen behind on: ` +
+    `${s[0].flushes})`);
 
   const STATE_FIELDS = { position_m: "position_m", velocity_mps: "velocity_mps", acceleration_mps2: "acceleration_mps2",
     measured_force_n: "measured_force_n", desired_force_n: "desired_force_n", control_force_n: "control_force_n" };

@@ -112,7 +112,7 @@
     const last = { state: null, command: null, link: null, netem: null };
     let t0 = null;  // BigInt stamp of the connection's first sample
     let dirty = false;
-    const stats = { messages: 0, decodeErrors: 0, connected: false, connections: 0, rates: {}, rate: 0,
+    const stats = { messages: 0, decodeErrors: 0, connected: false, connections: 0, flushes: 0, rates: {}, rate: 0,
       channels: [], server: "" };
     const counts = {};
 
@@ -129,7 +129,34 @@
       return i < 0 ? NaN : i;
     }
 
+    // Falling behind: a worker slower than the streams (a starved machine, a
+    // browser still starting) reads the server's queue of this connection
+    // ever later. The lag is this host's clock minus the state's stamp, less
+    // the smallest lag of the connection's first BASELINE_MS (so a constant
+    // clock offset between hosts cancels); more than BEHIND_MS for a second
+    // drops the queue by reconnecting at once (at most every FLUSH_EVERY_MS).
+    const BASELINE_MS = 500, BEHIND_MS = 2000, FLUSH_EVERY_MS = 10000;
+    let connectedAt = 0, baselineMs = Infinity, behindSince = null, lastFlush = -Infinity;
+    function checkLag(stamp) {
+      const now = Date.now();
+      const lag = Number(BigInt(now) * 1000000n - stamp) / 1e6;
+      if (now - connectedAt < BASELINE_MS) {
+        baselineMs = Math.min(baselineMs, lag);
+        return;
+      }
+      if (lag - baselineMs <= BEHIND_MS) {
+        behindSince = null;
+      } else if (behindSince === null) {
+        behindSince = now;
+      } else if (now - behindSince > 1000 && now - lastFlush > FLUSH_EVERY_MS && ws) {
+        lastFlush = now;
+        stats.flushes++;
+        retryMs = 0;  // reconnect at once
+        ws.close();
+      }
+    }
     function onState(msg, stamp) {
+      checkLag(stamp);
       const t = rel(stamp);
       const i = stateRing.rowFor(t);
       if (i < 0) return;
@@ -318,6 +345,9 @@
         stats.connected = true;
         stats.connections++;
         retryMs = 500;
+        connectedAt = Date.now();
+        baselineMs = Infinity;
+        behindSince = null;
         subscriptions = new Map();
         nextSubscription = 1;
         resetData();
@@ -353,7 +383,7 @@
     function scheduleReconnect() {
       conn("closed", "reconnecting in " + (retryMs / 1000).toFixed(1) + " s");
       setTimeout(connect, retryMs);
-      retryMs = Math.min(retryMs * 2, 4000);
+      retryMs = Math.min(Math.max(retryMs * 2, 500), 4000);
     }
     connect();
   }
@@ -373,6 +403,7 @@
       decodeErrors: 0,
       connected: false,
       connections: 0,   // successful connections (reconnects = connections - 1)
+      flushes: 0,       // reconnections to drop a queue the page had fallen behind on
       rate: 0,          // messages/s over the last second
       rates: {},        // topic -> messages/s
       channels: [],     // topics subscribed
@@ -453,6 +484,7 @@
       view.decodeErrors = s.decodeErrors;
       view.connected = s.connected;
       view.connections = s.connections;
+      view.flushes = s.flushes;
       view.rate = s.rate;
       view.rates = s.rates;
       view.channels = s.channels;
