@@ -104,6 +104,20 @@ std::string base64_decode(std::string_view in) {
   return out;
 }
 
+// AddressSanitizer keeps freed memory in quarantine (256 MiB): the resident
+// size then says nothing about the server's queues, only the counts do.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kRssMeaningful = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kRssMeaningful = false;
+#else
+constexpr bool kRssMeaningful = true;
+#endif
+#else
+constexpr bool kRssMeaningful = true;
+#endif
+
 std::size_t rss_bytes() {
   std::ifstream statm("/proc/self/statm");
   std::size_t pages = 0, resident = 0;
@@ -1039,7 +1053,9 @@ TEST(FoxgloveServerLoad, ClientThatNeverReadsStaysBoundedAndOthersKeepUp) {
   // about 9 MiB; the rest of its 32 MiB is dropped, not kept: an unbounded
   // queue would grow the process by about 27 MiB.
   EXPECT_GE(stats.messages_dropped, kMessages / 2);
-  EXPECT_LT(rss_peak - rss_before, 12u << 20);
+  if (kRssMeaningful) {
+    EXPECT_LT(rss_peak - rss_before, 12u << 20);
+  }
   work.reset();
   io.stop();
   client_thread.join();
@@ -1083,7 +1099,10 @@ TEST(FoxgloveServerLoad, HundredClientsAllReceive) {
   io.restart();  // run_until() may have left it stopped
   std::thread client_thread([&] { io.run(); });
   std::this_thread::sleep_for(1s);
-  const std::uint64_t target = publisher.count();
+  // Then the backlog drains (on a slow or sanitized build it would grow while
+  // the publisher went on: 100,000 frames/s in all).
+  publisher.stop();
+  const std::uint64_t target = publisher.count() - 1;
   const auto catch_up_start = std::chrono::steady_clock::now();
   const bool all = eventually(
       [&] {
@@ -1092,7 +1111,7 @@ TEST(FoxgloveServerLoad, HundredClientsAllReceive) {
         }
         return true;
       },
-      20s);  // about 0.1 s idle; the bound is for a loaded machine
+      40s);  // 0.3-0.8 s measured, 10 s with ASan on a loaded machine
   EXPECT_TRUE(all);
   const double catch_up_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - catch_up_start).count();
@@ -1154,7 +1173,9 @@ TEST(FoxgloveServerLoad, ThousandConnectLeaveCycles) {
   std::printf("1000 cycles: %.1f s, RSS %.1f -> %.1f MiB\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
               rss_before / 1048576.0, rss_after / 1048576.0);
-  EXPECT_LT(rss_after, rss_before + (16u << 20));
+  if (kRssMeaningful) {
+    EXPECT_LT(rss_after, rss_before + (16u << 20));
+  }
   // Still serving.
   WsClient last(io);
   ASSERT_TRUE(last.connect(runner.port()) && last.read_greeting() && last.subscribe(1, 1));

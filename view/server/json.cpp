@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <system_error>
+#include <utility>
 
 namespace ffteleop::view::json {
 namespace {
@@ -159,7 +160,7 @@ class Parser {
       skip_space();
       Value member;
       if (!parse_value(member, depth)) return false;
-      out.object.emplace_back(std::move(key), std::move(member));
+      out.object.push_back({std::move(key), std::move(member)});
       skip_space();
       if (at_end()) return fail("unterminated object");
       if (peek() == ',') {
@@ -333,8 +334,8 @@ class Parser {
 
 const Value* Value::find(std::string_view key) const {
   if (type != Type::kObject) return nullptr;
-  for (const auto& [name, value] : object) {
-    if (name == key) return &value;
+  for (const Member& member : object) {
+    if (member.name == key) return &member.value;
   }
   return nullptr;
 }

@@ -12,7 +12,6 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace ffteleop::view::json {
@@ -23,6 +22,8 @@ struct Limits {
   std::size_t max_elements = 8192;    // values in the whole document
 };
 
+struct Member;
+
 struct Value {
   enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
   Type type = Type::kNull;
@@ -30,7 +31,7 @@ struct Value {
   double number = 0.0;
   std::string string;
   std::vector<Value> array;
-  std::vector<std::pair<std::string, Value>> object;  // in document order, keys unique
+  std::vector<Member> object;  // in document order, names unique
 
   bool is_object() const { return type == Type::kObject; }
   bool is_array() const { return type == Type::kArray; }
@@ -40,6 +41,11 @@ struct Value {
   const Value* find(std::string_view key) const;
   // The number as an unsigned integer when it is integral and in [0, max].
   std::optional<std::uint64_t> as_uint(std::uint64_t max) const;
+};
+
+struct Member {
+  std::string name;
+  Value value;
 };
 
 struct ParseResult {
