@@ -97,9 +97,9 @@ add_subdirectory(view)
 
 # Experiment files, sweep results store and progress text (lab).
 ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
-add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 # The live status line's text and the view's ready line (lab/live).
 ffteleop_unit_test(status_line_test SOURCES unit/status_line_test.cpp LIBS ffteleop_lab)
+add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # stall_evidence, rerun_on_stall.sh and their tests (docs/testing.md).
@@ -172,6 +172,10 @@ set_tests_properties(sweep_live PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TR
 # The children of `ffteleop run` after a kill -9 of it and after a Ctrl-C.
 add_test(NAME run_children COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_children_test.sh $<TARGET_FILE:ffteleop> 224)
 set_tests_properties(run_children PROPERTIES LABELS live TIMEOUT 180 RUN_SERIAL TRUE)
+# `ffteleop run --view 0 --mcap`: the view's URL answers while the run lasts, a
+# taken port stops us before any run, run.mcap; the status line on a terminal only.
+add_test(NAME run_view COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_view_test.sh $<TARGET_FILE:ffteleop> 196)
+set_tests_properties(run_view PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # ffteleop-slave with a recording it cannot finish (a file size limit) or may not overwrite.
 add_test(NAME recording_failure COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recording_failure_test.sh ${CMAKE_BINARY_DIR}/bin 226)
 set_tests_properties(recording_failure PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE)
@@ -181,10 +185,6 @@ add_test(NAME security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_
   ${CMAKE_BINARY_DIR}/bin $<TARGET_FILE:dds_access_peer> 70)
 set_tests_properties(security PROPERTIES LABELS live TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME two_host COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/two_host_test.sh ${CMAKE_BINARY_DIR}/bin)
-# `ffteleop run --view 0 --mcap`: the view's URL answers while the run lasts, a
-# taken port stops us before any run, run.mcap; the status line on a terminal only.
-add_test(NAME run_view COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_view_test.sh $<TARGET_FILE:ffteleop> 196)
-set_tests_properties(run_view PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 set_tests_properties(two_host PROPERTIES LABELS live TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 add_test(NAME netem_reload COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/netem_reload_test.sh ${CMAKE_BINARY_DIR}/bin 88)
 set_tests_properties(netem_reload PROPERTIES LABELS live TIMEOUT 120 RUN_SERIAL TRUE)
