@@ -24,11 +24,11 @@ SHOT=""
 [ "${FFTELEOP_SAVE_SCREENSHOT:-0}" = 1 ] && SHOT="$ROOT/docs/figures/view.png"
 
 started=$(date +%s)
-# The master's run (30 s at most) is stopped once the page has been sampled:
+# The master's run (60 s at most) is stopped once the page has been sampled:
 # Chromium may take seconds to start on a loaded machine.
 # FFTELEOP_SCREENSHOT_DELAY_S (with FFTELEOP_SAVE_SCREENSHOT=1) takes the saved
 # screenshot that much later, the master's run longer by as much.
-view_live_start $((30 + ${FFTELEOP_SCREENSHOT_DELAY_S:-0}))
+view_live_start $((60 + ${FFTELEOP_SCREENSHOT_DELAY_S:-0}))
 # The client samples the page, then asks (the marker file) for the view to
 # be restarted on the same port and waits for the page to reconnect.
 FFTELEOP_RESTART_MARKER="$TMP/restart" timeout 120 node "$CLIENT" collect "$URL" "$TMP/got.json" 4 $SHOT \

@@ -130,20 +130,17 @@
     }
 
     // Falling behind: a worker slower than the streams (a starved machine, a
-    // browser still starting) reads the server's queue of this connection
-    // ever later. The lag is this host's clock minus the state's stamp, less
-    // the smallest lag of the connection's first BASELINE_MS (so a constant
-    // clock offset between hosts cancels); more than BEHIND_MS for a second
-    // drops the queue by reconnecting at once (at most every FLUSH_EVERY_MS).
-    const BASELINE_MS = 500, BEHIND_MS = 2000, FLUSH_EVERY_MS = 10000;
-    let connectedAt = 0, baselineMs = Infinity, behindSince = null, lastFlush = -Infinity;
+    // browser still starting) reads the queues of this connection ever
+    // later. The lag is this host's clock minus the state's stamp, less the
+    // smallest lag seen on the connection (so a constant clock offset between
+    // hosts cancels); more than BEHIND_MS for a second drops the queues by
+    // reconnecting at once (at most every FLUSH_EVERY_MS).
+    const BEHIND_MS = 2000, FLUSH_EVERY_MS = 10000;
+    let baselineMs = Infinity, behindSince = null, lastFlush = -Infinity;
     function checkLag(stamp) {
       const now = Date.now();
       const lag = Number(BigInt(now) * 1000000n - stamp) / 1e6;
-      if (now - connectedAt < BASELINE_MS) {
-        baselineMs = Math.min(baselineMs, lag);
-        return;
-      }
+      if (lag < baselineMs) baselineMs = lag;
       if (lag - baselineMs <= BEHIND_MS) {
         behindSince = null;
       } else if (behindSince === null) {
@@ -151,8 +148,12 @@
       } else if (now - behindSince > 1000 && now - lastFlush > FLUSH_EVERY_MS && ws) {
         lastFlush = now;
         stats.flushes++;
+        const old = ws;
+        ws = null;  // from now on its messages are dropped unread
+        stats.connected = false;
+        old.close();
         retryMs = 0;  // reconnect at once
-        ws.close();
+        scheduleReconnect();
       }
     }
     function onState(msg, stamp) {
@@ -268,6 +269,7 @@
     let subscriptions = new Map();  // subscription id -> { channelId, topic, handler, registry, type }
     let nextSubscription = 1;
     const schemaCache = new Map();  // schema text -> registry
+    let sessionId = null;  // the server's, from serverInfo
 
     function conn(state, text) {
       self.postMessage({ op: "conn", state, text, stats });
@@ -345,15 +347,15 @@
         stats.connected = true;
         stats.connections++;
         retryMs = 500;
-        connectedAt = Date.now();
         baselineMs = Infinity;
         behindSince = null;
         subscriptions = new Map();
         nextSubscription = 1;
-        resetData();
         conn("open", "connected");
       };
+      const socket = ws;
       ws.onmessage = (ev) => {
+        if (ws !== socket) return;  // closed: what it had queued is dropped
         if (typeof ev.data !== "string") {
           onBinary(ev.data);
           return;
@@ -365,6 +367,10 @@
           return;
         }
         if (m.op === "serverInfo") {
+          // A new session (the view restarted): a new window. The same one
+          // (a reconnection that dropped a queue): the plots go on.
+          if (m.sessionId === undefined || m.sessionId !== sessionId) resetData();
+          sessionId = m.sessionId;
           stats.server = (m.name || "server") + (m.sessionId ? " · session " + m.sessionId : "");
           conn("open", "connected");
         } else if (m.op === "advertise") {
@@ -375,6 +381,7 @@
       };
       ws.onerror = () => {};  // onclose follows and reconnects
       ws.onclose = () => {
+        if (ws !== socket) return;
         stats.connected = false;
         ws = null;
         scheduleReconnect();
