@@ -106,11 +106,14 @@ view_live_stop() {
   [ -f "$TMP/view.json" ] && echo "view statistics: $(tr -d '\n' <"$TMP/view.json" | cut -c1-600)"
 }
 
-# view_live_keep NAME: on failure, keeps the run's files in
+# view_live_keep NAME: on failure, keeps the run's files (recordings, logs,
+# what the client got) in TEST_TMPDIR when rerun_on_stall.sh runs the test
+# (it judges them for stalls and keeps them), else in
 # build/Testing/view-tmp/NAME (scratch.sh removes TMP on exit).
 view_live_keep() {
   if [ "$fail" -ne 0 ]; then
-    keep="$ROOT/build/Testing/view-tmp/$1"
-    rm -rf "$keep" && mkdir -p "$keep" && cp -r "$TMP"/. "$keep"/ && echo "kept the run's files in $keep"
+    keep=${TEST_TMPDIR:-$ROOT/build/Testing/view-tmp/$1}
+    [ -z "${TEST_TMPDIR:-}" ] && rm -rf "$keep"
+    mkdir -p "$keep" && cp -r "$TMP"/. "$keep"/ && echo "kept the run's files in $keep"
   fi
 }

@@ -283,6 +283,14 @@
       t0 = null;
       dirty = true;
     }
+    // A row of no values after each ring's newest: the plots show the time
+    // the dropped queue held as a gap, not a line across it.
+    function markGap() {
+      for (const ring of [stateRing, linkRing, netemRing]) {
+        if (ring.count) ring.rowFor(ring.lastTime() + BUCKET_S);
+      }
+      dirty = true;
+    }
     function onAdvertise(channels) {
       const subs = [];
       for (const ch of channels) {
@@ -370,6 +378,7 @@
           // A new session (the view restarted): a new window. The same one
           // (a reconnection that dropped a queue): the plots go on.
           if (m.sessionId === undefined || m.sessionId !== sessionId) resetData();
+          else markGap();
           sessionId = m.sessionId;
           stats.server = (m.name || "server") + (m.sessionId ? " · session " + m.sessionId : "");
           conn("open", "connected");
