@@ -8,7 +8,7 @@ include(GNUInstallDirs)
 # Pure logic (channel names and schemas, delays, options, the stats JSON):
 # tested without DDS or a server.
 add_library(ffteleop_view_logic STATIC
-  channels.cpp link_delay.cpp netem_stats.cpp view_options.cpp stats_json.cpp)
+  batch_builder.cpp channels.cpp link_delay.cpp netem_stats.cpp view_options.cpp stats_json.cpp)
 target_include_directories(ffteleop_view_logic PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ffteleop_view_logic
   PUBLIC ffteleop_core ffteleop_record ffteleop_proto ffteleop_cli ffteleop_dds_options

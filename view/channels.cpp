@@ -31,6 +31,18 @@ bool crosses_link(Side side, Stream stream) {
   return true;
 }
 
+bool in_batch(Side side, Stream stream) {
+  switch (side) {
+    case Side::kMaster:
+      return stream == Stream::kCommand;
+    case Side::kSlave:
+      return stream == Stream::kState;
+    case Side::kOnly:
+      break;
+  }
+  return true;
+}
+
 ChannelId stream_channel(Side side, Stream stream) {
   const bool command = stream == Stream::kCommand;
   switch (side) {
@@ -73,6 +85,7 @@ std::vector<ChannelSpec> make_channel_specs(bool two_domains) {
   out.push_back(spec(channel_id::kLink, std::string(kLinkTopic), *view::LinkDelay::descriptor()));
   out.push_back(spec(channel_id::kNetemStats, std::string(kNetemStatsTopic),
                      *view::NetemStats::descriptor()));
+  out.push_back(spec(channel_id::kBatch, std::string(kBatchTopic), *view::Batch::descriptor()));
   return out;
 }
 

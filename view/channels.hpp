@@ -26,11 +26,17 @@ std::string stream_topic(Side side, Stream stream);
 // side, everything on the only domain.
 bool crosses_link(Side side, Stream stream);
 
+// True when a sample of `stream` read on `side` goes into /batch too: states
+// as the slave sent them (slave side), commands as the master sent them
+// (master side), everything on the only domain.
+bool in_batch(Side side, Stream stream);
+
 inline constexpr std::string_view kLinkTopic = "/link";
 inline constexpr std::string_view kNetemStatsTopic = "/netem/stats";
+inline constexpr std::string_view kBatchTopic = "/batch";
 
 // The fixed channel ids. With one domain only kOnly* exist, with two only
-// kMaster* and kSlave*; kLink and kNetemStats always.
+// kMaster* and kSlave*; kLink, kNetemStats and kBatch always.
 namespace channel_id {
 inline constexpr ChannelId kMasterCommand = 1;
 inline constexpr ChannelId kMasterState = 2;
@@ -40,13 +46,14 @@ inline constexpr ChannelId kCommand = 5;
 inline constexpr ChannelId kState = 6;
 inline constexpr ChannelId kLink = 7;
 inline constexpr ChannelId kNetemStats = 8;
-inline constexpr std::size_t kMax = 8;  // ids are 1..kMax
+inline constexpr ChannelId kBatch = 9;
+inline constexpr std::size_t kMax = 9;  // ids are 1..kMax
 }  // namespace channel_id
 
 ChannelId stream_channel(Side side, Stream stream);
 
 // The channels served: with two domains the four per-side streams, with one
-// `/command` and `/state`; then `/link` and `/netem/stats`. Each with its
+// `/command` and `/state`; then `/link`, `/netem/stats` and `/batch`. Each with its
 // protobuf schema (a FileDescriptorSet of idl/recording.proto or
 // idl/view.proto).
 std::vector<ChannelSpec> make_channel_specs(bool two_domains);

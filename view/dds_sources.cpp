@@ -12,6 +12,7 @@
 #include "common/edge/record/record_codec.hpp"
 #include "idl/recording.pb.h"
 #include "idl/view.pb.h"
+#include "view/batch_builder.hpp"
 #include "view/channels.hpp"
 #include "view/link_delay.hpp"
 #include "view/netem_stats.hpp"
@@ -36,6 +37,13 @@ struct Shared {
   std::string link_bytes;
   Counter link_count;
 
+  // /batch: appended to by the readers, taken by flush_batch() on the
+  // server's thread.
+  std::mutex batch_mutex;
+  BatchBuilder batch;
+  std::string batch_bytes;  // flush_batch()'s only
+  Counter batch_count;      // received: samples appended; published: batches
+
   explicit Shared(FoxgloveServer& s) : server(s) {}
 
   void publish_link(const LinkDelay& delay) {
@@ -44,6 +52,26 @@ struct Shared {
     link_count.received.fetch_add(1, std::memory_order_relaxed);
     server.publish(channel_id::kLink, static_cast<std::uint64_t>(delay.stamp_ns()), link_bytes);
     link_count.published.fetch_add(1, std::memory_order_relaxed);
+    append_to_batch(BatchBuilder::kLink, link_bytes, delay.stamp_ns());
+  }
+
+  void append_to_batch(BatchBuilder::Field field, std::string_view bytes, std::int64_t stamp_ns) {
+    const std::lock_guard<std::mutex> lock(batch_mutex);
+    if (batch.append(field, bytes, stamp_ns)) {
+      batch_count.received.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+  void flush_batch() {
+    std::int64_t stamp_ns = 0;
+    {
+      const std::lock_guard<std::mutex> lock(batch_mutex);
+      stamp_ns = batch.newest_stamp_ns();
+      if (!batch.take(batch_bytes)) return;
+    }
+    if (stopped.load()) return;
+    server.publish(channel_id::kBatch, static_cast<std::uint64_t>(stamp_ns), batch_bytes);
+    batch_count.published.fetch_add(1, std::memory_order_relaxed);
   }
 };
 
@@ -72,12 +100,15 @@ void to_message(const dds::Received<dds::NetemStatsSample>& r, NetemStats& scrat
 template <typename Sample, typename Reader, typename Scratch, typename Message>
 class StreamSource {
  public:
-  // `crosses`: each sample's delay goes to /link too.
-  StreamSource(ChannelId channel, std::string topic, int domain, bool crosses, Shared& shared)
+  // `crosses`: each sample's delay goes to /link too. `batch_field`: each
+  // sample goes into /batch's field too (0: not).
+  StreamSource(ChannelId channel, std::string topic, int domain, bool crosses, Shared& shared,
+               std::uint32_t batch_field = 0)
       : channel_(channel),
         topic_(std::move(topic)),
         domain_(domain),
         crosses_(crosses),
+        batch_field_(batch_field),
         shared_(shared) {}
 
   void open(dds::Participant& participant, const std::string& profile) {
@@ -130,6 +161,10 @@ class StreamSource {
     const auto log_time = static_cast<std::uint64_t>(r.sample.stamp_ns);
     shared_.server.publish(channel_, log_time, bytes_);
     count_.published.fetch_add(1, std::memory_order_relaxed);
+    if (batch_field_ != 0) {
+      shared_.append_to_batch(static_cast<BatchBuilder::Field>(batch_field_), bytes_,
+                              r.sample.stamp_ns);
+    }
     if constexpr (!std::is_same_v<Sample, dds::NetemStatsSample>) {
       if (!crosses_) return;
       const std::lock_guard<std::mutex> lock(shared_.link_mutex);
@@ -142,6 +177,7 @@ class StreamSource {
   std::string topic_;
   int domain_;
   bool crosses_;
+  std::uint32_t batch_field_;
   Shared& shared_;
   mutable std::mutex mutex_;  // the reader, the batch and the scratch messages
   std::unique_ptr<Reader> reader_;
@@ -198,12 +234,14 @@ struct DdsSources::Impl {
 
   void add(Side side, int domain, const SourceOptions& options, const std::string& name) {
     Domain d;
-    d.commands = std::make_unique<CommandSource>(stream_channel(side, Stream::kCommand),
-                                                 stream_topic(side, Stream::kCommand), domain,
-                                                 crosses_link(side, Stream::kCommand), shared);
-    d.states = std::make_unique<StateSource>(stream_channel(side, Stream::kState),
-                                             stream_topic(side, Stream::kState), domain,
-                                             crosses_link(side, Stream::kState), shared);
+    d.commands = std::make_unique<CommandSource>(
+        stream_channel(side, Stream::kCommand), stream_topic(side, Stream::kCommand), domain,
+        crosses_link(side, Stream::kCommand), shared,
+        in_batch(side, Stream::kCommand) ? BatchBuilder::kMasterCommands : 0u);
+    d.states = std::make_unique<StateSource>(
+        stream_channel(side, Stream::kState), stream_topic(side, Stream::kState), domain,
+        crosses_link(side, Stream::kState), shared,
+        in_batch(side, Stream::kState) ? BatchBuilder::kSlaveStates : 0u);
     d.participant = std::make_unique<dds::Participant>(
         dds::ParticipantOptions{domain, options.dds_profiles, "", name, options.network});
     d.commands->open(*d.participant, kCommandProfile);
@@ -242,6 +280,8 @@ DdsSources::~DdsSources() = default;
 
 void DdsSources::stop() { impl_->stop(); }
 
+void DdsSources::flush_batch() { impl_->shared.flush_batch(); }
+
 std::vector<ChannelCount> DdsSources::counts() const {
   std::vector<ChannelCount> out;
   for (const auto& d : impl_->domains) {
@@ -254,6 +294,9 @@ std::vector<ChannelCount> DdsSources::counts() const {
   const Counter& link = impl_->shared.link_count;
   out.push_back({channel_id::kLink, std::string(kLinkTopic), link.received.load(),
                  link.published.load(), 0, 0});
+  const Counter& batch = impl_->shared.batch_count;
+  out.push_back({channel_id::kBatch, std::string(kBatchTopic), batch.received.load(),
+                 batch.published.load(), 0, 0});
   return out;
 }
 

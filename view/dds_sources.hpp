@@ -33,8 +33,9 @@ struct SourceOptions {
 struct ChannelCount {
   ChannelId id = 0;
   std::string topic;
-  std::uint64_t received = 0;   // DDS samples taken for it (/link: samples that crossed)
-  std::uint64_t published = 0;  // messages handed to the server
+  std::uint64_t received = 0;   // DDS samples taken for it (/link: samples that crossed;
+                                // /batch: samples put in a batch)
+  std::uint64_t published = 0;  // messages handed to the server (/batch: batches)
   std::uint64_t rejected = 0;   // of received, with an enum out of range (still published)
   std::int32_t matched = 0;     // remote writers matched now (stream channels)
 };
@@ -51,6 +52,11 @@ class DdsSources {
   // After this returns no callback publishes any more (the readers live on
   // until destruction).
   void stop();
+
+  // Publishes /batch: what arrived since the last call, if anything. Called
+  // every kBatchPeriodMs by the server's thread.
+  void flush_batch();
+  static constexpr int kBatchPeriodMs = 20;
 
   std::vector<ChannelCount> counts() const;  // any thread
 

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 
@@ -58,11 +59,25 @@ int run(int argc, char** argv) {
   int stop_signal = 0;
   asio::steady_timer end_timer(io);
   bool stopping = false;
+  // /batch every kBatchPeriodMs, on this thread (docs/view.md "Channels").
+  asio::steady_timer batch_timer(io);
+  std::function<void()> arm_batch = [&] {
+    batch_timer.expires_at(batch_timer.expiry() +
+                           std::chrono::milliseconds(DdsSources::kBatchPeriodMs));
+    batch_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      sources->flush_batch();
+      arm_batch();
+    });
+  };
+  batch_timer.expires_after(std::chrono::milliseconds(0));
+  arm_batch();
   const auto stop = [&] {
     if (stopping) return;
     stopping = true;
     signals.cancel();
     end_timer.cancel();
+    batch_timer.cancel();
     sources->stop();  // no publish() after this
     server.stop();
   };

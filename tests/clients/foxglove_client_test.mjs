@@ -113,7 +113,7 @@ function check(outPath, descPath, slaveRec, masterRec) {
   const topics = got.channels.map((c) => c.topic).sort();
   const twoDomains = topics.includes("/slave/state");
   const expected = (twoDomains ? ["/master/command", "/master/state", "/slave/command", "/slave/state"]
-    : ["/command", "/state"]).concat(["/link", "/netem/stats"]).sort();
+    : ["/command", "/state"]).concat(["/link", "/netem/stats", "/batch"]).sort();
   verdict(JSON.stringify(topics) === JSON.stringify(expected), "advertised channels: " + topics.join(" "));
   verdict(got.serverInfo && got.serverInfo.name === "ffteleop-view", "serverInfo names ffteleop-view");
   verdict(got.decodeErrors.length === 0, "every schema and message decodes with protobufjs" +
@@ -121,7 +121,8 @@ function check(outPath, descPath, slaveRec, masterRec) {
   for (const c of got.channels) {
     const msgType = c.topic.endsWith("command") ? "ffteleop.record.ForceCommand"
       : c.topic.endsWith("state") ? "ffteleop.record.SlaveState"
-        : c.topic === "/link" ? "ffteleop.view.LinkDelay" : "ffteleop.view.NetemStats";
+        : c.topic === "/link" ? "ffteleop.view.LinkDelay"
+          : c.topic === "/batch" ? "ffteleop.view.Batch" : "ffteleop.view.NetemStats";
     verdict(c.schemaName === msgType && c.encoding === "protobuf", `${c.topic}: schema ${c.schemaName}`);
   }
 
@@ -158,6 +159,49 @@ function check(outPath, descPath, slaveRec, masterRec) {
         `${Math.max(...recSeqs)} (${recorded.length}), not found ${Math.min(...missingSeqs)}..${Math.max(...missingSeqs)}`);
     verdict(different === 0, `${topic}: every message equals the sent sample field for field (${different} differ)`) ||
       console.log(JSON.stringify(firstDiff));
+  }
+
+  // /batch: the same samples, about 80 to a message. Every batched state and
+  // command is the sent sample field for field, each batch's time is its
+  // newest sample's stamp, and the batches hold the states /slave/state
+  // delivered over the same span.
+  const batches = got.messages["/batch"] || [];
+  if (verdict(batches.length > 0, `/batch: ${batches.length} messages received`)) {
+    const stateIndex = bySeq(statesSent), commandIndex = bySeq(commandsSent);
+    let items = 0, notFound = 0, differ = 0, badTime = 0, firstDiff = null;
+    const batchedStates = new Set();
+    for (const b of batches) {
+      let newest = null;
+      const compare = (list, index) => {
+        for (const sample of list || []) {
+          items++;
+          const t = BigInt(sample.stamp_ns);
+          if (newest === null || t > newest) newest = t;
+          const rec = index.get(sample.stream_id + "/" + sample.seq);
+          if (!rec) { notFound++; continue; }
+          if (JSON.stringify(rec) !== JSON.stringify(sample)) {
+            differ++;
+            if (!firstDiff) firstDiff = { received: sample, recorded: rec };
+          }
+        }
+      };
+      compare(b.slave_states, stateIndex);
+      compare(b.master_commands, commandIndex);
+      for (const l of b.link || []) {
+        const t = BigInt(l.stamp_ns);
+        if (newest === null || t > newest) newest = t;
+      }
+      for (const st of b.slave_states || []) batchedStates.add(st.stream_id + "/" + st.seq);
+      if (newest !== null && String(newest) !== String(b._log_time)) badTime++;
+    }
+    verdict(items > 0 && notFound === 0 && differ === 0,
+      `/batch: every batched state and command equals the sent sample (${items} samples, ${notFound} not ` +
+      `found, ${differ} differ)`) || console.log(JSON.stringify(firstDiff));
+    verdict(badTime === 0, `/batch: every batch's time is its newest sample's stamp (${badTime} not)`);
+    const direct = (got.messages[twoDomains ? "/slave/state" : "/state"] || []).map((m) => m.stream_id + "/" + m.seq);
+    const inBatch = direct.filter((k) => batchedStates.has(k)).length;
+    verdict(direct.length > 0 && inBatch >= 0.9 * direct.length,
+      `/batch: holds ${inBatch} of the ${direct.length} states /slave/state delivered (>= 90 %)`);
   }
 
   // The state rate: messages received vs the slave's distinct seqs over the

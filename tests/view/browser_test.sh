@@ -1,6 +1,7 @@
 #!/bin/sh
 # The built-in page in headless Chromium (puppeteer-core) against
-# ffteleop-view in a live run through ffteleop-netem ('delay 100ms' each way):
+# ffteleop-view in a live run of master and slave on one domain (the view's
+# one-domain channels; view_foxglove_client covers the run through netem):
 # tests/clients/browser_test.mjs checks no console or page error, plots that
 # change, >= 20 redraws a second, and the page's last plotted values against
 # the recordings; then the view is restarted on the same port and the page
@@ -8,11 +9,17 @@
 # FFTELEOP_SAVE_SCREENSHOT=1 saves a screenshot to docs/figures/view.png
 # (FFTELEOP_SCREENSHOT_DELAY_S seconds into the run, default 0).
 # Skipped (77) without node, node_modules or Chromium.
-# Usage: browser_test.sh BIN_DIR DOMAIN   (uses DOMAIN and DOMAIN + 1)
+# Master and slave are direct: with ffteleop-netem between them as well, this
+# 2-core machine is oversubscribed (netem, the view on two domains, master,
+# slave and Chromium) and the page's redraw rate measures the CPU left over,
+# not the page (docs/view.md, "Web page").
+# Usage: browser_test.sh BIN_DIR DOMAIN
+# VIEW_LIVE_NETEM=1: through ffteleop-netem instead (DOMAIN and DOMAIN + 1).
 set -u
 BIN=$1
 DOMAIN=${2:-220}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+VIEW_LIVE_NETEM=${VIEW_LIVE_NETEM:-0}
 . "$ROOT/tests/view/view_live_run.sh"
 view_live_require chromium
 [ -d "$ROOT/tests/clients/node_modules/puppeteer-core" ] ||
@@ -40,7 +47,7 @@ if [ -f "$TMP/restart" ]; then
   PORT=$(echo "$URL" | sed 's|.*:\([0-9]*\)/$|\1|')
   kill -TERM "$VIEW"
   wait_pid "$VIEW" 10
-  "$BIN/ffteleop-view" --domain "$DOMAIN" --slave-domain "$D1" --port "$PORT" --duration 90 \
+  "$BIN/ffteleop-view" --domain "$DOMAIN" $SLAVE_SIDE --port "$PORT" --duration 90 \
     --stats-json "$TMP/view.json" >"$TMP/view2.out" 2>"$TMP/view2.log" &
   VIEW=$!
   PIDS="$PIDS $VIEW"

@@ -43,8 +43,12 @@ wait_pid() {
 elapsed() { echo "$(($(date +%s) - T0)) s"; }
 
 # view_live_start MASTER_SECONDS: sets URL once the view is ready and the
-# master has been running for a second.
+# master has been running for a second. VIEW_LIVE_NETEM=0: master and slave
+# direct on DOMAIN, no netem, the view on that one domain.
 view_live_start() {
+  if [ "${VIEW_LIVE_NETEM:-1}" = 0 ]; then
+    D1=$DOMAIN
+  fi
   T0=$(date +%s)
   protoc --include_imports --descriptor_set_out="$TMP/recording.desc" -I "$ROOT/idl" \
     "$ROOT/idl/recording.proto" || { echo "FAIL protoc of idl/recording.proto"; exit 1; }
@@ -52,12 +56,20 @@ view_live_start() {
     >"$TMP/slave.log" 2>&1 &
   SLAVE=$!
   PIDS="$PIDS $SLAVE"
-  "$BIN/ffteleop-netem" --master-domain "$DOMAIN" --slave-domain "$D1" --forward "delay 100ms" \
-    --backward "delay 100ms" --stats-interval-s 0 --duration 60 --wait-for-slave-ms 30000 \
-    >"$TMP/netem.log" 2>&1 &
-  NETEM=$!
-  PIDS="$PIDS $NETEM"
-  "$BIN/ffteleop-view" --domain "$DOMAIN" --slave-domain "$D1" --port 0 --duration 90 \
+  NETEM=""
+  SLAVE_SIDE="--slave-domain $D1"
+  if [ "${VIEW_LIVE_NETEM:-1}" = 0 ]; then
+    SLAVE_SIDE=""
+    : >"$TMP/netem.log"
+  else
+    "$BIN/ffteleop-netem" --master-domain "$DOMAIN" --slave-domain "$D1" --forward "delay 100ms" \
+      --backward "delay 100ms" --stats-interval-s 0 --duration 60 --wait-for-slave-ms 30000 \
+      >"$TMP/netem.log" 2>&1 &
+    NETEM=$!
+    PIDS="$PIDS $NETEM"
+  fi
+  # shellcheck disable=SC2086
+  "$BIN/ffteleop-view" --domain "$DOMAIN" $SLAVE_SIDE --port 0 --duration 90 \
     --stats-json "$TMP/view.json" >"$TMP/view.out" 2>"$TMP/view.log" &
   VIEW=$!
   PIDS="$PIDS $VIEW"
@@ -78,7 +90,7 @@ view_live_start() {
   done
   echo "[$(elapsed)] ffteleop-view ready: $URL"
   i=0  # the master starts once the slave has matched through netem
-  until grep -q "forwarding" "$TMP/netem.log"; do
+  until [ -z "$NETEM" ] || grep -q "forwarding" "$TMP/netem.log"; do
     i=$((i + 1))
     if [ $i -gt 300 ]; then
       echo "FAIL netem did not start forwarding within 30 s"
@@ -87,7 +99,7 @@ view_live_start() {
     fi
     sleep 0.1
   done
-  echo "[$(elapsed)] netem forwarding: the master runs"
+  [ -n "$NETEM" ] && echo "[$(elapsed)] netem forwarding: the master runs"
   sleep 1
 }
 
@@ -98,8 +110,8 @@ view_live_stop() {
   kill -TERM "$MASTER" "$SLAVE" 2>/dev/null
   wait_pid "$MASTER" 10
   wait_pid "$SLAVE" 10
-  kill -TERM "$NETEM" "$VIEW" 2>/dev/null
-  wait_pid "$NETEM" 10
+  kill -TERM $NETEM "$VIEW" 2>/dev/null
+  [ -n "$NETEM" ] && wait_pid "$NETEM" 10
   wait_pid "$VIEW" 10
   status=$?
   check "ffteleop-view exits 0 on SIGTERM" [ "$status" -eq 0 ] || { echo "  exit $status"; tail -5 "$TMP/view.log"; }

@@ -61,13 +61,14 @@ cat "$TMP/client.json"
 t1=$(ticks)
 s1=$(date +%s.%N)
 has() { grep -qF -- "$1" "$TMP/client.json"; }
-check "advertised: the six two-domain channels" has \
-  '"topics":["/link","/master/command","/master/state","/netem/stats","/slave/command","/slave/state"]'
+check "advertised: the seven two-domain channels" has \
+  '"topics":["/batch","/link","/master/command","/master/state","/netem/stats","/slave/command","/slave/state"]'
 check "schemas: recording.proto's SlaveState on /slave/state" has \
   '"/slave/state":"ffteleop.record.SlaveState"'
 check "schemas: ForceCommand on /master/command" has '"/master/command":"ffteleop.record.ForceCommand"'
 check "schemas: LinkDelay on /link" has '"/link":"ffteleop.view.LinkDelay"'
 check "schemas: NetemStats on /netem/stats" has '"/netem/stats":"ffteleop.view.NetemStats"'
+check "schemas: Batch on /batch" has '"/batch":"ffteleop.view.Batch"'
 check "encodings: protobuf only" has '"encodings":["protobuf/protobuf"]'
 check "server name" has '"server":"ffteleop-view"'
 # count TOPIC: frames the client counted in its 3 s.

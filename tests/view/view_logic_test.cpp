@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "idl/recording.pb.h"
+#include "idl/view.pb.h"
+#include "view/batch_builder.hpp"
 #include "view/channels.hpp"
 #include "view/link_delay.hpp"
 #include "view/netem_stats.hpp"
@@ -40,6 +43,95 @@ TEST(ViewChannels, WhatCrossesTheLink) {
   EXPECT_TRUE(crosses_link(Side::kOnly, Stream::kState));
 }
 
+TEST(ViewChannels, WhatGoesIntoTheBatch) {
+  EXPECT_TRUE(in_batch(Side::kMaster, Stream::kCommand));  // as the master sent it
+  EXPECT_FALSE(in_batch(Side::kMaster, Stream::kState));
+  EXPECT_FALSE(in_batch(Side::kSlave, Stream::kCommand));
+  EXPECT_TRUE(in_batch(Side::kSlave, Stream::kState));  // as the slave sent it
+  EXPECT_TRUE(in_batch(Side::kOnly, Stream::kCommand));
+  EXPECT_TRUE(in_batch(Side::kOnly, Stream::kState));
+}
+
+// The batch, parsed by protobuf itself, holds exactly what was appended, in
+// order, and its time is the newest stamp.
+TEST(ViewBatch, ParsesAsTheBatchMessageWithEverySampleInOrder) {
+  BatchBuilder builder;
+  std::vector<record::SlaveState> states(3);
+  std::vector<record::ForceCommand> commands(2);
+  LinkDelay link;
+  link.set_stamp_ns(1'700'000'000'000'000'123);
+  link.set_one_way_delay_s(0.1003);
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    states[i].set_seq(i + 1);
+    states[i].set_stamp_ns(1'700'000'000'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000);
+    states[i].set_position_m(0.001 * static_cast<double>(i));
+    states[i].set_status(record::STATUS_SAFE_HOLD);
+  }
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    commands[i].set_seq(10 + i);
+    commands[i].set_force_n(-1.5 * static_cast<double>(i));
+  }
+  EXPECT_TRUE(builder.empty());
+  ASSERT_TRUE(builder.append(BatchBuilder::kSlaveStates, states[0].SerializeAsString(),
+                             states[0].stamp_ns()));
+  ASSERT_TRUE(builder.append(BatchBuilder::kMasterCommands, commands[0].SerializeAsString(), 5));
+  ASSERT_TRUE(builder.append(BatchBuilder::kLink, link.SerializeAsString(), link.stamp_ns()));
+  ASSERT_TRUE(builder.append(BatchBuilder::kSlaveStates, states[1].SerializeAsString(),
+                             states[1].stamp_ns()));
+  ASSERT_TRUE(builder.append(BatchBuilder::kMasterCommands, commands[1].SerializeAsString(), 6));
+  ASSERT_TRUE(builder.append(BatchBuilder::kSlaveStates, states[2].SerializeAsString(),
+                             states[2].stamp_ns()));
+  EXPECT_EQ(builder.samples(), 6u);
+  EXPECT_EQ(builder.newest_stamp_ns(), states[2].stamp_ns());
+
+  std::string bytes;
+  ASSERT_TRUE(builder.take(bytes));
+  EXPECT_TRUE(builder.empty());
+  Batch batch;
+  ASSERT_TRUE(batch.ParseFromString(bytes));
+  ASSERT_EQ(batch.slave_states_size(), 3);
+  ASSERT_EQ(batch.master_commands_size(), 2);
+  ASSERT_EQ(batch.link_size(), 1);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(batch.slave_states(i).SerializeAsString(),
+              states[static_cast<std::size_t>(i)].SerializeAsString());
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(batch.master_commands(i).SerializeAsString(),
+              commands[static_cast<std::size_t>(i)].SerializeAsString());
+  }
+  EXPECT_EQ(batch.link(0).SerializeAsString(), link.SerializeAsString());
+  EXPECT_EQ(batch.dropped_total(), 0u);
+
+  std::string untouched = "kept";
+  EXPECT_FALSE(builder.take(untouched));  // empty: nothing sent
+  EXPECT_EQ(untouched, "kept");
+}
+
+TEST(ViewBatch, ABatchAtItsBoundDropsAndCountsTheRest) {
+  BatchBuilder builder(200);
+  const std::string sample(60, 'x');
+  int accepted = 0;
+  for (int i = 0; i < 10; ++i) accepted += builder.append(BatchBuilder::kLink, sample, i) ? 1 : 0;
+  // Each takes 62 bytes, and one is taken while the bound keeps room for its
+  // worst-case tag and length (15): 2 x 62 + 75 <= 200 < 3 x 62 + 75.
+  EXPECT_EQ(accepted, 3);
+  EXPECT_EQ(builder.dropped_total(), 7u);
+  std::string bytes;
+  ASSERT_TRUE(builder.take(bytes));
+  EXPECT_LE(bytes.size(), 200u + 11u);  // the dropped_total field after the bound
+  Batch batch;
+  ASSERT_TRUE(batch.ParseFromString(bytes));
+  EXPECT_EQ(batch.link_size(), 3);
+  EXPECT_EQ(batch.dropped_total(), 7u);
+  // The next batch starts empty but keeps counting the total.
+  ASSERT_TRUE(builder.append(BatchBuilder::kLink, sample, 11));
+  ASSERT_TRUE(builder.take(bytes));
+  ASSERT_TRUE(batch.ParseFromString(bytes));
+  EXPECT_EQ(batch.link_size(), 1);
+  EXPECT_EQ(batch.dropped_total(), 7u);
+}
+
 std::vector<std::string> topics(const std::vector<ChannelSpec>& specs) {
   std::vector<std::string> out;
   for (const auto& s : specs) out.push_back(s.topic);
@@ -49,9 +141,9 @@ std::vector<std::string> topics(const std::vector<ChannelSpec>& specs) {
 TEST(ViewChannels, TwoDomainsAndOne) {
   EXPECT_EQ(topics(make_channel_specs(true)),
             (std::vector<std::string>{"/master/command", "/master/state", "/slave/command",
-                                      "/slave/state", "/link", "/netem/stats"}));
+                                      "/slave/state", "/link", "/netem/stats", "/batch"}));
   EXPECT_EQ(topics(make_channel_specs(false)),
-            (std::vector<std::string>{"/command", "/state", "/link", "/netem/stats"}));
+            (std::vector<std::string>{"/command", "/state", "/link", "/netem/stats", "/batch"}));
 }
 
 TEST(ViewChannels, SpecsHaveUniqueIdsAndParsableSchemas) {

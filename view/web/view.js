@@ -25,7 +25,9 @@
   const BUCKET_S = 0.02;      // one ring row per 20 ms of sample time (500 per window)
   const RING_ROWS = 1000;     // 20 s of rows: the window and a margin
   const STATUS_NAMES = ["ACTIVE", "SAFE_HOLD", "FAULT"];
-  const FRAME_MS = 30;        // a frame about every 30 ms (at most one per animation frame)
+  // A frame at most every 16 ms (one per animation frame at 60 Hz): /batch
+  // arrives every 20 ms, and a longer period would skip every other batch.
+  const FRAME_MS = 16;
 
   if (typeof window === "undefined" && typeof importScripts === "function") {
     worker();
@@ -113,7 +115,7 @@
     let t0 = null;  // BigInt stamp of the connection's first sample
     let dirty = false;
     const stats = { messages: 0, decodeErrors: 0, connected: false, connections: 0, flushes: 0, rates: {}, rate: 0,
-      channels: [], server: "" };
+      sampleRate: 0, channels: [], server: "" };
     const counts = {};
 
     function rel(stampNs) {
@@ -223,6 +225,18 @@
       "/link": onLink,
       "/netem/stats": onNetem,
     };
+    // /batch carries the same samples 50 times a second, ~80 to a message:
+    // a browser pays per WebSocket message (the network process, IPC, an
+    // event each), so when the view offers it the page takes it instead of
+    // the three 1 kHz channels.
+    function onBatch(msg) {
+      for (const c of msg.master_commands) onCommand(c);
+      for (const st of msg.slave_states) onState(st, BigInt(st.stamp_ns));
+      for (const l of msg.link) onLink(l, BigInt(l.stamp_ns));
+      samplesInBatches += msg.master_commands.length + msg.slave_states.length + msg.link.length;
+    }
+    const BATCH_HANDLERS = { "/batch": onBatch, "/netem/stats": onNetem };
+    let samplesInBatches = 0;
 
     // A frame for the page: the window's rows of every ring.
     function snapshot() {
@@ -261,6 +275,8 @@
         counts[topic] = 0;
       }
       stats.rate = Math.round(total / dt);
+      stats.sampleRate = Math.round(samplesInBatches / dt);  // /batch: the samples it carried
+      samplesInBatches = 0;
     }, 1000);
 
     // --- the Foxglove WebSocket connection -----------------------------------
@@ -293,8 +309,10 @@
     }
     function onAdvertise(channels) {
       const subs = [];
+      const batched = channels.some((ch) => ch.topic === "/batch" && ch.encoding === "protobuf");
+      const handlers = batched ? BATCH_HANDLERS : HANDLERS;
       for (const ch of channels) {
-        const handler = HANDLERS[ch.topic];
+        const handler = handlers[ch.topic];
         if (!handler || ch.encoding !== "protobuf" || ch.schemaEncoding !== "protobuf") continue;
         let already = false;
         for (const s of subscriptions.values()) if (s.channelId === ch.id) already = true;
@@ -421,6 +439,7 @@
       connections: 0,   // successful connections (reconnects = connections - 1)
       flushes: 0,       // reconnections to drop a queue the page had fallen behind on
       rate: 0,          // messages/s over the last second
+      sampleRate: 0,    // samples/s carried by /batch
       rates: {},        // topic -> messages/s
       channels: [],     // topics subscribed
       last: { state: null, command: null, link: null, netem: null },
@@ -502,6 +521,7 @@
       view.connections = s.connections;
       view.flushes = s.flushes;
       view.rate = s.rate;
+      view.sampleRate = s.sampleRate;
       view.rates = s.rates;
       view.channels = s.channels;
       $("server").textContent = s.server;
@@ -534,7 +554,8 @@
         view.fps = Math.round((1000 * (view.frames - framesAtRate)) / (now - rateAt));
         framesAtRate = view.frames;
         rateAt = now;
-        $("rate").textContent = view.rate + " msg/s";
+        $("rate").textContent =
+          view.rate + " msg/s" + (view.sampleRate ? " (" + view.sampleRate + " samples/s)" : "");
         $("fps").textContent = view.fps + " fps";
         $("channels").textContent = view.channels.map((t) => t + " " + (view.rates[t] || 0) + "/s").join(" · ") +
           (view.decodeErrors ? " · decode errors: " + view.decodeErrors : "");
