@@ -4,18 +4,6 @@
 
 namespace ffteleop {
 
-const char* slave_status_name(SlaveStatus status) {
-  switch (status) {
-    case SlaveStatus::kActive:
-      return "ACTIVE";
-    case SlaveStatus::kSafeHold:
-      return "SAFE_HOLD";
-    case SlaveStatus::kFault:
-      return "FAULT";
-  }
-  return "?";
-}
-
 namespace {
 
 std::string count_or_dash(const std::optional<std::uint64_t>& n) {

@@ -31,9 +31,6 @@ struct StatusSnapshot {
   std::optional<std::uint64_t> netem_backward_drops;
 };
 
-// "ACTIVE", "SAFE_HOLD", "FAULT".
-const char* slave_status_name(SlaveStatus status);
-
 // One line, no newline and no control characters. A state older than 1.5 s
 // says so ("state 3.2 s old"): the slave side went quiet.
 std::string format_status_line(const StatusSnapshot& s);

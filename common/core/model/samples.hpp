@@ -9,6 +9,19 @@ namespace ffteleop {
 enum class OperatorPhase : std::uint8_t { kMove = 0, kPush = 1 };
 enum class SlaveStatus : std::uint8_t { kActive = 0, kSafeHold = 1, kFault = 2 };
 
+// "ACTIVE", "SAFE_HOLD", "FAULT": the IDL's names, for logs and status lines.
+constexpr const char* slave_status_name(SlaveStatus status) {
+  switch (status) {
+    case SlaveStatus::kActive:
+      return "ACTIVE";
+    case SlaveStatus::kSafeHold:
+      return "SAFE_HOLD";
+    case SlaveStatus::kFault:
+      return "FAULT";
+  }
+  return "?";
+}
+
 struct ForceCommand {
   std::uint64_t seq = 0;
   std::int64_t stamp_ns = 0;

@@ -7,18 +7,6 @@ namespace ffteleop {
 
 namespace {
 
-const char* status_name(SlaveStatus s) {
-  switch (s) {
-    case SlaveStatus::kActive:
-      return "ACTIVE";
-    case SlaveStatus::kSafeHold:
-      return "SAFE_HOLD";
-    case SlaveStatus::kFault:
-      return "FAULT";
-  }
-  return "?";
-}
-
 const char* cause_name(HoldCause c) {
   switch (c) {
     case HoldCause::kNone:
@@ -71,10 +59,10 @@ void EventMonitor::status_changed(std::int64_t now_ns, const SupervisorOutput& s
   if (safety.status == SlaveStatus::kSafeHold) ++safe_hold_entries_;
   char line[160];
   if (safety.status != SlaveStatus::kActive) {
-    std::snprintf(line, sizeof line, "status %s: %s", status_name(safety.status),
+    std::snprintf(line, sizeof line, "status %s: %s", slave_status_name(safety.status),
                   cause_name(safety.cause));
   } else {
-    std::snprintf(line, sizeof line, "status %s", status_name(safety.status));
+    std::snprintf(line, sizeof line, "status %s", slave_status_name(safety.status));
   }
   notice(line);
 }
@@ -158,7 +146,7 @@ void SlaveWatch::slave_status(std::int64_t now_ns, SlaveStatus status, EventMoni
   (void)now_ns;
   if (have_status_) {
     char line[64];
-    std::snprintf(line, sizeof line, "slave reports %s", status_name(status));
+    std::snprintf(line, sizeof line, "slave reports %s", slave_status_name(status));
     monitor.notice(line);
   }
   last_status_ = status;
