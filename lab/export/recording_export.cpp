@@ -107,7 +107,10 @@ std::vector<Source> open_sources(const std::vector<std::string>& paths) {
   }
   std::map<std::string, std::vector<Source*>> by_role;
   for (Source& s : sources) by_role[sanitized(s.reader->header().role)].push_back(&s);
-  for (auto& [role, group] : by_role) {
+  // Not a structured binding: clang 14 cannot capture one in the lambda below.
+  for (auto& entry : by_role) {
+    const std::string& role = entry.first;
+    std::vector<Source*>& group = entry.second;
     if (group.size() == 1) {
       group.front()->name = role;
       continue;

@@ -23,6 +23,11 @@ gtest_discover_tests(foxglove_server_test DISCOVERY_TIMEOUT 60
 ffteleop_unit_test(view_logic_test SOURCES view_logic_test.cpp LIBS ffteleop_view_logic)
 add_test(NAME view_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_cli_test.sh ${CMAKE_BINARY_DIR}/bin 214)
 set_tests_properties(view_cli PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+# Under ASan, Fast DDS 2.9.1 itself trips new-delete-type-mismatch when a
+# reader is deleted (see tests/dds/CMakeLists.txt): that one check is off.
+if(FFTELEOP_SANITIZE OR FFTELEOP_FUZZ)
+  set_tests_properties(view_cli PROPERTIES ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+endif()
 if(FFTELEOP_BUILD_LIVE_TESTS)
   add_test(NAME view_live_smoke
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_live_smoke_test.sh ${CMAKE_BINARY_DIR}/bin 216)
