@@ -7,18 +7,16 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <thread>
 
 #include "common/edge/dds/endpoints.hpp"
+#include "common/edge/dds/network_options.hpp"
 #include "common/edge/dds/participant.hpp"
 #include "lab/live/status_line.hpp"
 
 namespace ffteleop {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -30,16 +28,6 @@ std::int64_t realtime_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-// Why the watcher cannot join under DDS Security, or nullopt.
-std::optional<std::string> missing_view_identity(const std::string& dir) {
-  for (const char* file : {"view.crt", "view.key", "permissions-view.p7s"}) {
-    if (!fs::exists(fs::path(dir) / file)) {
-      return dir + " has no view identity (no " + file + "; deploy/security/make-pki.sh makes one)";
-    }
-  }
-  return std::nullopt;
 }
 
 }  // namespace
@@ -75,13 +63,14 @@ struct RunStatus::Impl {
     options.domain_id = settings.master_domain;
     options.name = "ffteleop-status";
     if (!settings.secure_dir.empty()) {
-      if (const auto why = missing_view_identity(settings.secure_dir)) {
+      options.network.secure_dir = settings.secure_dir;
+      options.network.identity = "view";
+      // The material every program checks before joining (no view.crt, ...).
+      if (const auto why = dds::find_problem(options.network)) {
         snapshot.watching = false;
         say_once(*why);
         return;
       }
-      options.network.secure_dir = settings.secure_dir;
-      options.network.identity = "view";
     }
     try {
       participant = std::make_unique<dds::Participant>(options);
