@@ -19,6 +19,8 @@ PACKAGES="
   python3-matplotlib python3-numpy python3-markdown
   clang libclang-rt-dev clang-format
   chromium
+  libnlopt-cxx-dev
+  slurm-wlm munge
 "
 # Node.js and npm for the page's and the test clients' packages: any node on
 # PATH will do (20 or later); without npm, Debian's.

@@ -11,6 +11,7 @@ add_library(ffteleop_lab
   live/process_group.cpp
   live/run_status.cpp
   live/status_line.cpp
+  sweep/offline_runner.cpp
   sweep/progress.cpp
   analysis/recording_analysis.cpp
   report/recording_report.cpp

@@ -2,16 +2,11 @@
 
 #include <unistd.h>
 
-#include <atomic>
 #include <boost/program_options.hpp>
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <mutex>
 #include <thread>
 
 #include "common/core/link/link_layers.hpp"
@@ -25,6 +20,7 @@
 #include "lab/report/report.hpp"
 #include "lab/report/sweep_report.hpp"
 #include "lab/sweep/experiment.hpp"
+#include "lab/sweep/offline_runner.hpp"
 #include "lab/sweep/progress.hpp"
 #include "lab/sweep/sweep_results.hpp"
 
@@ -42,19 +38,7 @@ double seconds_since(Clock::time_point start) {
 }
 
 // --idealized: offline points without the safety path (common/core/site/slave_site.hpp).
-// Set before the worker threads start; read-only after.
 SimulatorOptions offline_simulator_options;
-
-SweepOutcome run_offline(const SweepPoint& p, double divergence_speed_mps) {
-  const Clock::time_point start = Clock::now();
-  Simulator simulator(p.scenario, p.controller, offline_links(p.scenario, p.link),
-                      offline_simulator_options);
-  SweepOutcome o;
-  o.metrics = simulator.run().metrics;
-  o.diverged = is_diverged(o.metrics, divergence_speed_mps);
-  o.wall_time_s = seconds_since(start);
-  return o;
-}
 
 // Redraws a bar on a terminal; prints a line per 10 % (or per minute) otherwise.
 class ProgressPrinter {
@@ -105,78 +89,6 @@ class ProgressPrinter {
   std::size_t last_tenth_ = static_cast<std::size_t>(-1);
   std::size_t last_done_ = static_cast<std::size_t>(-1);
 };
-
-struct Done {
-  const SweepPoint* point;
-  SweepOutcome outcome;
-};
-
-// Offline: `jobs` threads take the pending points in order; this thread
-// stores each result as it comes and draws the progress. Returns false if
-// interrupted (SIGINT/SIGTERM): running points finish and are stored.
-bool run_offline_points(const std::vector<const SweepPoint*>& pending, const Experiment& e,
-                        const SweepTable& table, SweepStore& store, ProgressPrinter& progress,
-                        unsigned jobs) {
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::deque<Done> done;
-  std::exception_ptr failure;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  unsigned running = jobs;
-  std::vector<std::thread> workers;
-  for (unsigned w = 0; w < jobs; ++w) {
-    workers.emplace_back([&] {
-      for (;;) {
-        if (stop.load() || rt::stop_requested()) break;
-        const std::size_t i = next.fetch_add(1);
-        if (i >= pending.size()) break;
-        try {
-          SweepOutcome outcome = run_offline(*pending[i], e.divergence_speed_mps);
-          const std::lock_guard lock(mutex);
-          done.push_back({pending[i], std::move(outcome)});
-        } catch (...) {
-          const std::lock_guard lock(mutex);
-          if (!failure) failure = std::current_exception();
-          stop = true;
-        }
-        cv.notify_one();
-      }
-      const std::lock_guard lock(mutex);
-      --running;
-      cv.notify_one();
-    });
-  }
-  std::exception_ptr store_failure;
-  for (;;) {
-    std::deque<Done> batch;
-    bool all_stopped;
-    {
-      std::unique_lock lock(mutex);
-      cv.wait_for(lock, std::chrono::milliseconds(200),
-                  [&] { return !done.empty() || running == 0; });
-      batch.swap(done);
-      all_stopped = running == 0;
-    }
-    for (const Done& d : batch) {
-      if (store_failure) break;
-      try {
-        store.append(*d.point, table.csv_row(*d.point, d.outcome),
-                     table.json_row(*d.point, d.outcome));
-      } catch (...) {
-        store_failure = std::current_exception();
-        stop = true;
-      }
-      progress.finished_one();
-    }
-    progress.show();
-    if (all_stopped) break;
-  }
-  for (std::thread& t : workers) t.join();
-  if (failure) std::rethrow_exception(failure);
-  if (store_failure) std::rethrow_exception(store_failure);
-  return next.load() >= pending.size() && !rt::stop_requested();
-}
 
 SweepOutcome analyze_live(const LiveRun& run, double divergence_speed_mps, double wall_time_s) {
   const Recording master = read_recording(run.master_recording);
@@ -384,8 +296,14 @@ int run_sweep_command(int argc, char** argv) {
   const bool complete =
       live ? run_live_points(pending, experiment, table, store, progress, out_dir, live_settings,
                              view_port)
-           : run_offline_points(pending, experiment, table, store, progress,
-                                std::min<unsigned>(jobs, std::max<std::size_t>(pending.size(), 1)));
+           : run_offline_points(pending, experiment.divergence_speed_mps, offline_simulator_options,
+                                std::min<unsigned>(jobs, std::max<std::size_t>(pending.size(), 1)),
+                                {.on_done =
+                                     [&](const SweepPoint& p, const SweepOutcome& o) {
+                                       store.append(p, table.csv_row(p, o), table.json_row(p, o));
+                                       progress.finished_one();
+                                     },
+                                 .on_tick = [&] { progress.show(); }});
   progress.end();
   const std::size_t stored = store.finalize();
   const double elapsed_s = progress.elapsed_s();
