@@ -11,7 +11,8 @@ BacksteppingController::BacksteppingController(const BacksteppingParams& params,
       actuator_(actuator),
       law_(law),
       lattice_eps_(params.rbf_eps),
-      lattice_alpha_(params.rbf_alpha) {}
+      lattice_alpha_(params.rbf_alpha),
+      share_position_axis_(lattice_alpha_.same_axis(0, lattice_eps_, 0)) {}
 
 std::unique_ptr<ControllerWorkspace> BacksteppingController::make_workspace() const {
   auto ws = std::make_unique<Workspace>();
@@ -67,7 +68,12 @@ BacksteppingTerms BacksteppingController::evaluate(const ConstStateRef& state,
   t.s = lambda * eps + in.velocity_mps;  // (5)
 
   lattice_eps_.evaluate({in.position_m, fd, t.s}, ws.features_eps);
-  lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, ws.features_alpha);
+  if (share_position_axis_) {
+    lattice_alpha_.evaluate_values_sharing({in.position_m, in.velocity_mps, fc}, ws.features_alpha,
+                                           0, ws.features_eps);
+  } else {
+    lattice_alpha_.evaluate_values({in.position_m, in.velocity_mps, fc}, ws.features_alpha);
+  }
 
   const RbfContraction eps_net = lattice_eps_.contract(ws.features_eps, w_eps);
   const double phi_w_eps = eps_net.value;                                     // φε ŵε

@@ -86,6 +86,9 @@ class BacksteppingController final : public Controller {
   UpdateLaw law_;
   RbfLattice lattice_eps_;    // φε(x, Fd, s)
   RbfLattice lattice_alpha_;  // φα(x, ẋ, Fc)
+  // Both networks' first input is x: with the same axis (the reference
+  // lattices), φα's x basis is φε's, evaluated once.
+  bool share_position_axis_;
 };
 
 }  // namespace ffteleop

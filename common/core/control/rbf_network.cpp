@@ -21,6 +21,11 @@ struct FixedDims {
 };
 using ReferenceDims = FixedDims<7, 3, 3>;
 
+// Two doubles in one SSE2 register (x86-64's baseline): the kernels pair
+// sums that take the same operations in the same order, so each lane
+// computes exactly what the scalar code did (no reassociation).
+using Pair = double __attribute__((vector_size(16)));
+
 template <typename Dims>
 RbfContraction contract_kernel(const Dims& d, const RbfFeatures& f, const double* w) {
   const double* a = f.axis_value[0].data();
@@ -29,25 +34,29 @@ RbfContraction contract_kernel(const Dims& d, const RbfFeatures& f, const double
   const double* da = f.axis_derivative[0].data();
   const double* db = f.axis_derivative[1].data();
   const double* dc = f.axis_derivative[2].data();
-  RbfContraction r;
+  Pair value_g0 = {0.0, 0.0};  // φ·w, ∂φ/∂q0·w
+  Pair g1_g2 = {0.0, 0.0};     // ∂φ/∂q1·w, ∂φ/∂q2·w
   for (int i0 = 0; i0 < d.n0; ++i0) {
-    double bc = 0.0, b_dc = 0.0, db_c = 0.0;  // Σ_i1 Σ_i2 (·) w[i0, i1, i2]
+    Pair bc_bdc = {0.0, 0.0};  // Σ_i1 Σ_i2 (b c, b dc) w[i0, i1, i2]
+    double db_c = 0.0;         // Σ_i1 Σ_i2 db c w[i0, i1, i2]
     for (int i1 = 0; i1 < d.n1; ++i1) {
-      double cw = 0.0, dcw = 0.0;
+      Pair cw_dcw = {0.0, 0.0};
       for (int i2 = 0; i2 < d.n2; ++i2) {
         const double wi = w[(i0 * d.n1 + i1) * d.n2 + i2];
-        cw += c[i2] * wi;
-        dcw += dc[i2] * wi;
+        const Pair c_dc = {c[i2], dc[i2]};
+        cw_dcw += c_dc * wi;
       }
-      bc += b[i1] * cw;
-      b_dc += b[i1] * dcw;
-      db_c += db[i1] * cw;
+      bc_bdc += b[i1] * cw_dcw;
+      db_c += db[i1] * cw_dcw[0];
     }
-    r.value += a[i0] * bc;
-    r.gradient[0] += da[i0] * bc;
-    r.gradient[1] += a[i0] * db_c;
-    r.gradient[2] += a[i0] * b_dc;
+    const Pair a_da = {a[i0], da[i0]};
+    value_g0 += a_da * bc_bdc[0];
+    const Pair dbc_bdc = {db_c, bc_bdc[1]};
+    g1_g2 += a[i0] * dbc_bdc;
   }
+  RbfContraction r;
+  r.value = value_g0[0];
+  r.gradient = {value_g0[1], g1_g2[0], g1_g2[1]};
   return r;
 }
 
@@ -122,7 +131,8 @@ namespace {
 // first centre), and optionally its derivative in q (slope = 2/σ). N > 0 fixes
 // the count at compile time (the reference lattice's 7 and 3); N = 0 reads n.
 template <int N>
-void axis_basis(int runtime_n, double u, double slope, double* value, double* derivative) {
+inline __attribute__((always_inline)) void axis_basis(int runtime_n, double u, double slope,
+                                                      double* value, double* derivative) {
   const int n = N > 0 ? N : runtime_n;
   // Relative to the nearest centre j*, so far outside the lattice the basis
   // saturates at the edge instead of underflowing to 0/0: e_j = g_j / g_j*.
@@ -160,35 +170,84 @@ void axis_basis(int runtime_n, double u, double slope, double* value, double* de
   for (int j = 0; j < n; ++j) derivative[j] = slope * value[j] * (j - mean_index);
 }
 
+template <int N>
+inline __attribute__((always_inline)) void evaluate_axis_n(int n, double min, double inv_spacing,
+                                                           double q, Eigen::VectorXd& value,
+                                                           Eigen::VectorXd& derivative,
+                                                           bool with_derivative) {
+  const double u = (q - min) * inv_spacing;
+  if (std::isnan(u)) [[unlikely]] {  // propagate, rather than index with a NaN
+    value.setConstant(u);
+    derivative.setConstant(u);
+    return;
+  }
+  axis_basis<N>(n, u, 2.0 * inv_spacing, value.data(),
+                with_derivative ? derivative.data() : nullptr);
+}
+
 }  // namespace
 
 void RbfLattice::evaluate_axis(int input, double q, RbfFeatures& out, bool with_derivative) const {
   const int n = counts_[input];
-  double* value = out.axis_value[input].data();
-  double* derivative = with_derivative ? out.axis_derivative[input].data() : nullptr;
-  const double u = (q - min_[input]) * inv_spacing_[input];
-  if (std::isnan(u)) {  // propagate, rather than index with a NaN
-    out.axis_value[input].setConstant(u);
-    out.axis_derivative[input].setConstant(u);
-    return;
-  }
-  const double slope = 2.0 * inv_spacing_[input];
+  Eigen::VectorXd& value = out.axis_value[input];
+  Eigen::VectorXd& derivative = out.axis_derivative[input];
   switch (n) {
     case 7:
-      return axis_basis<7>(n, u, slope, value, derivative);
+      return evaluate_axis_n<7>(n, min_[input], inv_spacing_[input], q, value, derivative,
+                                with_derivative);
     case 3:
-      return axis_basis<3>(n, u, slope, value, derivative);
+      return evaluate_axis_n<3>(n, min_[input], inv_spacing_[input], q, value, derivative,
+                                with_derivative);
     default:
-      return axis_basis<0>(n, u, slope, value, derivative);
+      return evaluate_axis_n<0>(n, min_[input], inv_spacing_[input], q, value, derivative,
+                                with_derivative);
   }
 }
 
 void RbfLattice::evaluate(const Input& q, RbfFeatures& out) const {
+  if (is_reference_lattice()) {  // the three axes inlined, with their counts known
+    evaluate_axis_n<ReferenceDims::n0>(counts_[0], min_[0], inv_spacing_[0], q[0],
+                                       out.axis_value[0], out.axis_derivative[0], true);
+    evaluate_axis_n<ReferenceDims::n1>(counts_[1], min_[1], inv_spacing_[1], q[1],
+                                       out.axis_value[1], out.axis_derivative[1], true);
+    evaluate_axis_n<ReferenceDims::n2>(counts_[2], min_[2], inv_spacing_[2], q[2],
+                                       out.axis_value[2], out.axis_derivative[2], true);
+    return;
+  }
   for (int k = 0; k < kInputs; ++k) evaluate_axis(k, q[k], out, true);
 }
 
 void RbfLattice::evaluate_values(const Input& q, RbfFeatures& out) const {
   for (int k = 0; k < kInputs; ++k) evaluate_axis(k, q[k], out, false);
+}
+
+bool RbfLattice::same_axis(int input, const RbfLattice& other, int other_input) const {
+  return counts_[input] == other.counts_[other_input] && min_[input] == other.min_[other_input] &&
+         inv_spacing_[input] == other.inv_spacing_[other_input];
+}
+
+void RbfLattice::evaluate_values_sharing(const Input& q, RbfFeatures& out, int shared_input,
+                                         const RbfFeatures& from) const {
+  if (is_reference_lattice()) {
+    for (int k = 0; k < kInputs; ++k) {
+      if (k == shared_input) continue;
+      if (k == 0) {
+        evaluate_axis_n<ReferenceDims::n0>(counts_[0], min_[0], inv_spacing_[0], q[0],
+                                           out.axis_value[0], out.axis_derivative[0], false);
+      } else if (k == 1) {
+        evaluate_axis_n<ReferenceDims::n1>(counts_[1], min_[1], inv_spacing_[1], q[1],
+                                           out.axis_value[1], out.axis_derivative[1], false);
+      } else {
+        evaluate_axis_n<ReferenceDims::n2>(counts_[2], min_[2], inv_spacing_[2], q[2],
+                                           out.axis_value[2], out.axis_derivative[2], false);
+      }
+    }
+  } else {
+    for (int k = 0; k < kInputs; ++k) {
+      if (k != shared_input) evaluate_axis(k, q[k], out, false);
+    }
+  }
+  out.axis_value[shared_input] = from.axis_value[shared_input];
 }
 
 double RbfLattice::dot(const RbfFeatures& f, const ConstVectorRef& w) const {

@@ -46,6 +46,13 @@ class RbfLattice {
   void evaluate(const Input& q, RbfFeatures& out) const;
   // φ only: leaves the derivatives stale (for networks whose gradient is unused).
   void evaluate_values(const Input& q, RbfFeatures& out) const;
+  // Whether this lattice's axis `input` is `other`'s axis `other_input`
+  // (count, first centre, spacing): then their normalized 1-D bases agree.
+  bool same_axis(int input, const RbfLattice& other, int other_input) const;
+  // evaluate_values(), with the basis of input `shared_input` copied from
+  // `from` (evaluated at the same value by a lattice with same_axis()).
+  void evaluate_values_sharing(const Input& q, RbfFeatures& out, int shared_input,
+                               const RbfFeatures& from) const;
 
   // φ·w.
   double dot(const RbfFeatures& f, const ConstVectorRef& w) const;

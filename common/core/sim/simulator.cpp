@@ -142,8 +142,9 @@ SimulationResult Simulator::run(TraceObserver* observer) {
                                      : make_slave_port(scenario_);
   MasterSite master(scenario_, source, std::move(master_controller), std::move(master_port),
                     {options_.idealized, kMasterStreamId});
+  // The diagnostics only feed the trace rows: without an observer none are evaluated.
   SlaveSite slave(scenario_, make_controller(controller_, scenario_), std::move(slave_port),
-                  {options_.idealized, kSlaveStreamId});
+                  {options_.idealized, kSlaveStreamId, observer != nullptr});
   MetricsAccumulator metrics(MetricsConfig::from_scenario(scenario_));
   MasterSiteEvents master_events;
   CountingSlaveEvents slave_events;

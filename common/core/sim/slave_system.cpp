@@ -86,17 +86,22 @@ double SlaveSystem::held_force_n(const ForceCommand& command, double dt_s) {
 
 double SlaveSystem::derivative(const Eigen::VectorXd& y, const ForceCommand& command,
                                const double* held_force_n, Eigen::VectorXd& y_dot) {
-  const ControlInput in = control_input(y, command);
+  return derivative(y, control_input(y, command), held_force_n, y_dot);
+}
+
+double SlaveSystem::derivative(const Eigen::VectorXd& y, const ControlInput& in,
+                               const double* held_force_n, Eigen::VectorXd& y_dot) {
   const auto xc = controller_state(y);
   const double fc = held_force_n != nullptr
                         ? *held_force_n
                         : controller_->control_force_n(xc, in, ws_.controller.get());
   y_dot[kPosition] = in.velocity_mps;
   y_dot[kVelocity] = plant_.acceleration_mps2(in.velocity_mps, in.measured_force_n, fc);
-  const CommandFilterState filter_dot =
-      filter_.derivative({y[kFilterForce], y[kFilterForceDot]}, command);
-  y_dot[kFilterForce] = filter_dot.force_n;
-  y_dot[kFilterForceDot] = filter_dot.force_dot_nps;
+  // The filter's derivative is (Ḟd, F̈d) of the reference `in` already holds
+  // (CommandFilter::derivative); exact mode holds no state.
+  const bool filtered = !filter_.is_exact();
+  y_dot[kFilterForce] = filtered ? in.desired.force_dot_nps : 0.0;
+  y_dot[kFilterForceDot] = filtered ? in.desired.force_ddot_nps2 : 0.0;
   if (n_discrete_ > 0) y_dot.tail(n_discrete_).setZero();  // held over the step
   return controller_->derivative(xc, in, y_dot.segment(kControllerOffset, n_continuous_),
                                  ws_.controller.get());
@@ -113,12 +118,12 @@ SlaveOutput SlaveSystem::output(const ForceCommand& command) {
     out.control_force_n = held_force_n(command, last_dt_s_);
     const double max_rate = scenario_.actuator.max_abs_force_rate_nps;
     out.control_force_dot_nps =
-        std::clamp(derivative(state_, command, &out.control_force_n, ws_.k1), -max_rate, max_rate);
+        std::clamp(derivative(state_, in, &out.control_force_n, ws_.k1), -max_rate, max_rate);
     ws_.k1_valid = false;  // k1 depends on the step's dt through the held force
   } else {
     out.control_force_n =
         controller_->control_force_n(controller_state(state_), in, ws_.controller.get());
-    out.control_force_dot_nps = derivative(state_, command, nullptr, ws_.k1);
+    out.control_force_dot_nps = derivative(state_, in, nullptr, ws_.k1);
     ws_.k1_valid = true;
     ws_.k1_command = command;
   }

@@ -104,6 +104,9 @@ class SlaveSystem {
   // Writes ẏ and returns Ḟc; `held_force_n` replaces the controller's Fc when set.
   double derivative(const Eigen::VectorXd& y, const ForceCommand& command,
                     const double* held_force_n, Eigen::VectorXd& y_dot);
+  // The same, with the control input at (y, command) already computed.
+  double derivative(const Eigen::VectorXd& y, const ControlInput& in, const double* held_force_n,
+                    Eigen::VectorXd& y_dot);
 
   Scenario scenario_;
   std::unique_ptr<Controller> controller_;

@@ -104,7 +104,8 @@ const SlaveTick& SlaveSite::tick(const SlaveSiteInput& in, SlaveSiteEvents& even
   state.desired_force_n = t.output.desired.force_n;
   state.status = t.fault ? SlaveStatus::kFault : t.safety.status;
   port_->before_send(state, time_);
-  t.diagnostics = t.fault ? std::span<const double>{} : system_.diagnostics(t.applied);
+  t.diagnostics =
+      t.fault || !options_.diagnostics ? std::span<const double>{} : system_.diagnostics(t.applied);
   return t;
 }
 

@@ -32,6 +32,9 @@ namespace ffteleop {
 struct SlaveSiteOptions {
   bool idealized = false;
   std::uint64_t stream_id = 1;  // this incarnation's state stream (never 0)
+  // Whether tick() evaluates the controller's diagnostics (SlaveTick::diagnostics);
+  // off, they stay empty (the offline simulator without a trace observer).
+  bool diagnostics = true;
 };
 
 struct SlaveSiteInput {
@@ -52,6 +55,7 @@ struct SlaveTick {
   SlaveOutput output;           // reported: in FAULT the last finite output, zero Fc
   SlaveOutput raw_output;       // what the SlaveSystem computed this tick
   std::span<const double> diagnostics;  // of `applied` (diagnostic_specs()); empty in FAULT
+                                        // and with SlaveSiteOptions::diagnostics off
   SlaveState state;                     // to send (after the link port)
   bool fault = false;                   // FAULT (latched)
 };
