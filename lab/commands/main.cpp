@@ -13,6 +13,7 @@
 #include "lab/commands/run_command.hpp"
 #include "lab/commands/sim_command.hpp"
 #include "lab/commands/sweep_command.hpp"
+#include "lab/commands/tune_command.hpp"
 
 namespace {
 
@@ -26,6 +27,8 @@ constexpr const char* kUsage =
     "           separate processes over Fast DDS, then the live report\n"
     "  sweep    an experiment file's points (delay, jitter, loss, any parameter) offline\n"
     "           in parallel or live; resumable; CSV, JSON Lines, summary figures, report\n"
+    "  tune     search an experiment file's scenario parameters (NLopt) for the best\n"
+    "           objective (metrics, the paper's claims), offline on all cores; resumable\n"
     "  report   recordings of live runs, or a sweep folder -> report.md and report.html\n"
     "  export   recordings of live runs -> an MCAP file (Foxglove) and/or CSV files\n"
     "\n"
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
     if (command == "sim") return ffteleop::run_sim_command(argc - 1, argv + 1);
     if (command == "run") return ffteleop::run_run_command(argc - 1, argv + 1);
     if (command == "sweep") return ffteleop::run_sweep_command(argc - 1, argv + 1);
+    if (command == "tune") return ffteleop::run_tune_command(argc - 1, argv + 1);
     if (command == "report") return ffteleop::run_report_command(argc - 1, argv + 1);
     if (command == "export") return ffteleop::run_export_command(argc - 1, argv + 1);
     std::cerr << "ffteleop: unknown command '" << command << "' (try 'ffteleop --help')\n";

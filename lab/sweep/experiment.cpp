@@ -12,6 +12,7 @@
 #include "common/edge/config/scenario_proto.hpp"
 #include "ffteleop/version.hpp"
 #include "idl/experiment.pb.h"
+#include "lab/sweep/file_locations.hpp"
 
 namespace ffteleop {
 
@@ -27,41 +28,6 @@ const std::set<std::string>& reserved_names() {
                                               "diverged", "forward", "backward", "scenario"};
   return names;
 }
-
-// Where a file set a field: "path:line:column", or "path" if unknown.
-class FileLocations {
- public:
-  explicit FileLocations(std::string path) : path_(std::move(path)) {}
-
-  pb::TextFormat::ParseInfoTree* tree() { return &tree_; }
-
-  // `chain`: (field name, index or -1) from the top message down.
-  std::string at(const std::vector<std::pair<const char*, int>>& chain) const {
-    const pb::Descriptor* type = config::Experiment::descriptor();
-    const pb::TextFormat::ParseInfoTree* node = &tree_;
-    pb::TextFormat::ParseLocation location;
-    for (std::size_t i = 0; i < chain.size() && node != nullptr && type != nullptr; ++i) {
-      const pb::FieldDescriptor* field = type->FindFieldByName(chain[i].first);
-      if (field == nullptr) break;
-      const pb::TextFormat::ParseLocation here = node->GetLocation(field, chain[i].second);
-      if (here.line >= 0) location = here;
-      node = node->GetTreeForNested(field, chain[i].second);
-      type = field->message_type();
-    }
-    if (location.line < 0) return path_;
-    return path_ + ":" + std::to_string(location.line + 1) + ":" +
-           std::to_string(location.column + 1);
-  }
-
-  const pb::TextFormat::ParseInfoTree* nested(const char* name) const {
-    const pb::FieldDescriptor* field = config::Experiment::descriptor()->FindFieldByName(name);
-    return tree_.GetTreeForNested(field, -1);
-  }
-
- private:
-  std::string path_;
-  pb::TextFormat::ParseInfoTree tree_;
-};
 
 [[noreturn]] void fail(const std::string& where, const std::string& message) {
   throw ConfigError(where + ": " + message);
@@ -145,6 +111,20 @@ std::string strip_source(const std::string& message, const std::string& source) 
 
 }  // namespace
 
+std::string point_digest(const std::string& key, const Scenario& scenario,
+                         const std::optional<LinkImpairments>& link, double divergence_speed_mps) {
+  std::uint64_t hash = 14695981039346656037ULL;
+  hash = fnv1a(hash, kVersion);
+  hash = fnv1a(hash, key);
+  hash = fnv1a(hash, to_text(scenario));
+  hash = fnv1a(hash, link ? link->forward.text : "-");
+  hash = fnv1a(hash, link ? link->backward.text : "-");
+  hash = fnv1a(hash, format_axis_value(divergence_speed_mps));
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+  return digest;
+}
+
 void mark_idealized(Experiment& experiment) {
   for (SweepPoint& p : experiment.points) {
     const std::uint64_t hash = fnv1a(std::stoull(p.digest, nullptr, 16), "idealized");
@@ -192,7 +172,7 @@ std::string substitute_axes(const std::string& text, const std::vector<SweepAxis
 
 Experiment load_experiment(const std::string& path, std::size_t max_points) {
   config::Experiment proto;
-  FileLocations where(path);
+  FileLocations where(path, config::Experiment::descriptor());
   read_text_format_file(path, proto, where.tree());
 
   Experiment e;
@@ -517,16 +497,7 @@ std::vector<SweepPoint> expand_points(const Experiment& e) {
       p.scenario = scenario;
       p.link = link;
       p.key = name + description;
-      std::uint64_t hash = 14695981039346656037ULL;
-      hash = fnv1a(hash, kVersion);
-      hash = fnv1a(hash, p.key);
-      hash = fnv1a(hash, to_text(scenario));
-      hash = fnv1a(hash, link ? link->forward.text : "-");
-      hash = fnv1a(hash, link ? link->backward.text : "-");
-      hash = fnv1a(hash, format_axis_value(e.divergence_speed_mps));
-      char digest[17];
-      std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
-      p.digest = digest;
+      p.digest = point_digest(p.key, scenario, link, e.divergence_speed_mps);
       points.push_back(std::move(p));
     }
     std::size_t i = e.axes.size();

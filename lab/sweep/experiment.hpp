@@ -75,6 +75,12 @@ Experiment load_experiment(const std::string& path, std::size_t max_points = 1'0
 // field when a combination gives an invalid scenario or impairment spec.
 std::vector<SweepPoint> expand_points(const Experiment& experiment);
 
+// A point's digest (SweepPoint::digest) from its key, resolved scenario,
+// impairments and the divergence speed, with the program version: what
+// expand_points() gives each point, for points made elsewhere (ffteleop tune).
+std::string point_digest(const std::string& key, const Scenario& scenario,
+                         const std::optional<LinkImpairments>& link, double divergence_speed_mps);
+
 // Marks every point as run by the idealized simulator (no safety path): its
 // digest changes, so a results store never mixes idealized rows with rows of
 // the default simulator, nor resumes one from the other.
