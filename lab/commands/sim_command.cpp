@@ -3,6 +3,7 @@
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -246,12 +247,29 @@ int run_sim_command(int argc, char** argv) {
     fs::create_directories(plot_dir);
     plot_trace_dir = plot_dir;
   }
+  std::vector<std::string> paths;
   for (const std::string& name : controllers) {
     std::string path = trace_path_for(trace_path, name, controllers.size() > 1);
     if (path.empty() && !plot_trace_dir.empty()) {
       path = (fs::path(plot_trace_dir) / ("trace-" + name + ".csv")).string();
     }
-    const SimulationResult r = simulate(scenario, name, path, link);
+    paths.push_back(path);
+  }
+  // The runs are independent and deterministic: with several controllers they
+  // run on their own threads, and print in order. A force profile source is
+  // one object every run resets, so with --operator profile they run in turn.
+  std::vector<std::future<SimulationResult>> runs;
+  const auto policy = controllers.size() > 1 && simulator_options.operator_source == nullptr
+                          ? std::launch::async
+                          : std::launch::deferred;
+  for (std::size_t i = 0; i < controllers.size(); ++i) {
+    runs.push_back(
+        std::async(policy, [&, i] { return simulate(scenario, controllers[i], paths[i], link); }));
+  }
+  for (std::size_t i = 0; i < controllers.size(); ++i) {
+    const std::string& name = controllers[i];
+    const std::string& path = paths[i];
+    const SimulationResult r = runs[i].get();
     if (json) {
       std::cout << with_safety_json(metrics_to_json(name, scenario.name, r.metrics), r.safety)
                 << "\n";

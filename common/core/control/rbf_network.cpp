@@ -96,6 +96,44 @@ void scaled_phi_minus_kernel(const Dims& d, const RbfFeatures& f, double gain, d
   }
 }
 
+// The reference lattice's update shape in pairs: rows (i0, i1) of three
+// weights, two rows (six weights) in three pairs; each lane computes
+// (gain·a_i0·b_i1)·c_i2 − decay·w_i as the scalar kernel does.
+Pair load_pair(const double* p) {
+  Pair v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+void store_pair(double* p, Pair v) { __builtin_memcpy(p, &v, sizeof v); }
+
+void scaled_phi_minus_reference(const RbfFeatures& f, double gain, double decay,
+                                const double* __restrict w, double* __restrict out) {
+  constexpr int kRows = ReferenceDims::n0 * ReferenceDims::n1;
+  static_assert(ReferenceDims::n2 == 3 && kRows % 2 == 1);
+  const double* a = f.axis_value[0].data();
+  const double* b = f.axis_value[1].data();
+  const double* c = f.axis_value[2].data();
+  double gab[kRows];
+  for (int i0 = 0; i0 < ReferenceDims::n0; ++i0) {
+    const double ga = gain * a[i0];
+    for (int i1 = 0; i1 < ReferenceDims::n1; ++i1) gab[i0 * ReferenceDims::n1 + i1] = ga * b[i1];
+  }
+  const Pair c01 = {c[0], c[1]}, c20 = {c[2], c[0]}, c12 = {c[1], c[2]};
+  const Pair d = {decay, decay};
+  int r = 0;
+  for (; r + 1 < kRows; r += 2) {
+    const double* wr = w + 3 * r;
+    double* o = out + 3 * r;
+    const Pair g0 = {gab[r], gab[r]}, g1 = {gab[r], gab[r + 1]}, g2 = {gab[r + 1], gab[r + 1]};
+    store_pair(o, g0 * c01 - d * load_pair(wr));
+    store_pair(o + 2, g1 * c20 - d * load_pair(wr + 2));
+    store_pair(o + 4, g2 * c12 - d * load_pair(wr + 4));
+  }
+  const Pair g0 = {gab[r], gab[r]};
+  store_pair(out + 3 * r, g0 * c01 - d * load_pair(w + 3 * r));
+  out[3 * r + 2] = gab[r] * c[2] - decay * w[3 * r + 2];
+}
+
 }  // namespace
 
 RbfLattice::RbfLattice(const RbfLatticeParams& params) {
@@ -263,7 +301,7 @@ RbfContraction RbfLattice::contract(const RbfFeatures& f, const ConstVectorRef& 
 void RbfLattice::scaled_phi_minus(const RbfFeatures& f, double gain, double decay,
                                   const ConstVectorRef& w, VectorRef out) const {
   if (is_reference_lattice()) {
-    scaled_phi_minus_kernel(ReferenceDims{}, f, gain, decay, w.data(), out.data());
+    scaled_phi_minus_reference(f, gain, decay, w.data(), out.data());
   } else {
     scaled_phi_minus_kernel(RuntimeDims{counts_[0], counts_[1], counts_[2]}, f, gain, decay,
                             w.data(), out.data());
