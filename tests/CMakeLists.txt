@@ -97,6 +97,8 @@ add_subdirectory(view)
 
 # Experiment files, sweep results store and progress text (lab).
 ffteleop_unit_test(experiment_test SOURCES unit/experiment_test.cpp LIBS ffteleop_lab)
+# Sweeps over a cluster: the shard rule, manifests, the merge's checks (docs/cluster.md).
+ffteleop_unit_test(shard_test SOURCES unit/shard_test.cpp LIBS ffteleop_lab)
 # The live status line's text and the view's ready line (lab/live).
 ffteleop_unit_test(status_line_test SOURCES unit/status_line_test.cpp LIBS ffteleop_lab)
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)

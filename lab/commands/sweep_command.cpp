@@ -22,6 +22,8 @@
 #include "lab/sweep/experiment.hpp"
 #include "lab/sweep/offline_runner.hpp"
 #include "lab/sweep/progress.hpp"
+#include "lab/sweep/shard.hpp"
+#include "lab/sweep/sweep_merge.hpp"
 #include "lab/sweep/sweep_results.hpp"
 
 namespace ffteleop {
@@ -150,7 +152,7 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
       throw;
     }
     const SweepOutcome outcome = analyze_live(run, e.divergence_speed_mps, seconds_since(start));
-    store.append(*p, table.csv_row(*p, outcome), table.json_row(*p, outcome));
+    store.append(*p, table.csv_row(*p, outcome), table.json_row(*p, outcome), outcome.wall_time_s);
     progress.finished_one();
     progress.show(true);
   }
@@ -158,10 +160,65 @@ bool run_live_points(const std::vector<const SweepPoint*>& pending, const Experi
   return true;
 }
 
+// The report of a sweep folder and what the command prints about it.
+void report_and_print(const SweepReportInput& input, const SweepStore* store) {
+  const SweepReport report = write_sweep_report(input);
+  const fs::path dir(input.dir);
+  std::cout << "results: " << (store ? store->csv_path() : (dir / "results.csv").string()) << "\n"
+            << "results: " << (store ? store->jsonl_path() : (dir / "results.jsonl").string())
+            << "\n";
+  for (const std::string& f : report.figures) std::cout << "figure: " << f << "\n";
+  if (!report.boundaries.empty()) std::cout << "\n" << report.boundaries << "\n";
+  std::cout << "report: " << report.path << "\n";
+}
+
+// `ffteleop sweep --merge OUT DIR...` (docs/cluster.md §3).
+int run_merge(const std::string& out, const std::vector<std::string>& dirs, bool plot,
+              const std::string& command_line) {
+  MergedSweep merged;
+  try {
+    merged = merge_shards(out, dirs);
+  } catch (const MergeError& e) {
+    throw ConfigError(std::string("--merge: refused, nothing written: ") + e.what());
+  }
+  const std::size_t n = merged.shards.size();
+  std::cerr << "ffteleop sweep: " << merged.experiment.name << ": merged " << n << " shards, "
+            << merged.rows << " points -> " << out << std::endl;
+  // The report states how the rows were made: the merge, then the shards' own
+  // commands (the first 10).
+  std::string command = command_line;
+  for (std::size_t i = 0; i < n && i < 10; ++i) {
+    const ShardFolder& s = merged.shards[i];
+    command += "\n# shard " + shard_text(s.manifest.shard) + ": " + s.manifest.command;
+  }
+  if (n > 10) command += "\n# ... and " + std::to_string(n - 10) + " more shards";
+  SweepReportInput input;
+  input.dir = out;
+  input.experiment = &merged.experiment;
+  input.mode = merged.shards.front().manifest.mode;
+  input.command_line = command;
+  input.plot = plot;
+  report_and_print(input, nullptr);
+  return 0;
+}
+
+void write_manifest(const std::string& out_dir, const ShardManifest& manifest) {
+  const fs::path path = fs::path(out_dir) / kShardManifestFile;
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << manifest_json(manifest);
+    f.close();
+    if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
 }  // namespace
 
 int run_sweep_command(int argc, char** argv) {
-  std::string file, out_dir;
+  std::string file, out_dir, shard_arg, merge_out;
+  std::vector<std::string> inputs;
   unsigned jobs = std::max(1U, std::thread::hardware_concurrency());
   bool live = false, restart = false, list = false;
   std::string passivity;
@@ -179,7 +236,11 @@ int run_sweep_command(int argc, char** argv) {
       "Writes OUT/results.csv and OUT/results.jsonl (one row per point: every metric and\n"
       "parameter), OUT/figures/ (each metric against each axis, one line per controller,\n"
       "the stability boundary marked) and OUT/report.md. A rerun skips the points already\n"
-      "in OUT whose configuration is unchanged, so an interrupted sweep resumes.\n\nOptions");
+      "in OUT whose configuration is unchanged, so an interrupted sweep resumes.\n\n"
+      "On a cluster (docs/cluster.md): --shard K/N runs point i when i % N == K - 1 and\n"
+      "writes OUT/shard.json beside the rows (no report); `ffteleop sweep --merge OUT DIR...`\n"
+      "checks the N shard folders and writes the results, figures and report the\n"
+      "single-machine sweep would have.\n\nOptions");
   options.add_options()("help,h", "show this help")(
       "out", po::value(&out_dir), "output directory (default out/sweeps/<experiment name>)")(
       "jobs,j", po::value(&jobs)->default_value(jobs), "offline: points run in parallel")(
@@ -199,13 +260,21 @@ int run_sweep_command(int argc, char** argv) {
       "127.0.0.1 (8765 when no PORT is given, 0: any free port), one for the whole sweep")(
       "mcap", po::bool_switch(&live_settings.mcap),
       "--live: after each point, run.mcap from its recordings in its folder (Foxglove)")(
-      "no-status", "--live: no status line per point (by default one on a terminal)");
+      "no-status", "--live: no status line per point (by default one on a terminal)")(
+      "shard", po::value(&shard_arg),
+      "K/N: run only the points whose index i has i % N == K - 1 (1 <= K <= N <= 10000), "
+      "into OUT (default out/sweeps/<name>/shard-K) with OUT/shard.json for the merge; no "
+      "report")("merge", po::value(&merge_out),
+                "OUT: `ffteleop sweep --merge OUT DIR...` merges the shard folders DIR... "
+                "(all N of them) into OUT: results, figures and report as the "
+                "single-machine sweep; refuses, writing nothing, a set with a shard missing, "
+                "twice, incomplete or of another experiment");
   po::options_description hidden;
-  hidden.add_options()("experiment", po::value(&file));
+  hidden.add_options()("inputs", po::value(&inputs));
   po::options_description all;
   all.add(options).add(hidden);
   po::positional_options_description positional;
-  positional.add("experiment", 1);
+  positional.add("inputs", -1);
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
   if (vm.count("help")) {
@@ -213,6 +282,28 @@ int run_sweep_command(int argc, char** argv) {
     return 0;
   }
   po::notify(vm);
+  if (vm.count("merge")) {
+    for (const char* o : {"shard", "out", "list", "passivity", "view"}) {
+      if (vm.count(o) && !vm[o].defaulted())
+        throw po::error(std::string("--merge does not take --") + o);
+    }
+    if (live || restart || offline_simulator_options.idealized || live_settings.rt ||
+        live_settings.mcap || vm.count("no-status") || !vm["jobs"].defaulted() ||
+        !vm["domain"].defaulted()) {
+      throw po::error("--merge takes only OUT, the shard folders and --no-plot");
+    }
+    if (merge_out.empty()) throw po::error("--merge: OUT is empty");
+    if (inputs.empty()) throw po::error("--merge OUT DIR...: no shard folders given");
+    return run_merge(merge_out, inputs, vm.count("no-plot") == 0, lab_command_line(argc, argv));
+  }
+  if (inputs.size() > 1) {
+    throw po::error("one experiment file, got " + std::to_string(inputs.size()) + " (" + inputs[0] +
+                    ", " + inputs[1] + (inputs.size() > 2 ? ", ..." : "") +
+                    "); shard folders are merged with --merge OUT DIR...");
+  }
+  if (!inputs.empty()) file = inputs.front();
+  std::optional<ShardSpec> shard;
+  if (vm.count("shard")) shard = parse_shard_spec(shard_arg);
   if (live && offline_simulator_options.idealized) {
     throw po::error("--idealized applies to offline sweeps only");
   }
@@ -245,23 +336,37 @@ int run_sweep_command(int argc, char** argv) {
     override_passivity_axis(experiment, methods);
   }
   if (offline_simulator_options.idealized) mark_idealized(experiment);
-  const std::vector<SweepPoint>& points = experiment.points;
+  // A shard runs its share of the points (docs/cluster.md §1); rows and
+  // digests are those of the whole experiment, so the merge puts them together.
+  std::vector<const SweepPoint*> points;
+  if (shard) {
+    points = shard_points(experiment.points, *shard);
+  } else {
+    for (const SweepPoint& p : experiment.points) points.push_back(&p);
+  }
   if (list) {
-    for (const SweepPoint& p : points) {
-      std::cout << p.index << " " << p.key << "  "
-                << (p.link ? "forward '" + p.link->forward.text + "' backward '" +
-                                 p.link->backward.text + "'"
-                           : "constant delays")
+    for (const SweepPoint* p : points) {
+      std::cout << p->index << " " << p->key << "  "
+                << (p->link ? "forward '" + p->link->forward.text + "' backward '" +
+                                  p->link->backward.text + "'"
+                            : "constant delays")
                 << "\n";
     }
     return 0;
   }
-  if (out_dir.empty()) out_dir = (fs::path("out/sweeps") / experiment.name).string();
+  if (out_dir.empty()) {
+    out_dir = (fs::path("out/sweeps") / experiment.name).string();
+    if (shard) out_dir = (fs::path(out_dir) / ("shard-" + std::to_string(shard->k))).string();
+  }
   fs::create_directories(out_dir);
   if (restart) {
-    fs::remove(fs::path(out_dir) / "results.csv");
-    fs::remove(fs::path(out_dir) / "results.jsonl");
+    for (const char* f : {"results.csv", "results.jsonl", "timing.csv"}) {
+      fs::remove(fs::path(out_dir) / f);
+    }
   }
+  // A folder is a shard's only while a shard runs in it: a whole sweep there
+  // is no longer one (the merge refuses folders without the manifest).
+  fs::remove(fs::path(out_dir) / kShardManifestFile);
   if (methods.empty()) {
     fs::copy_file(file, fs::path(out_dir) / "experiment.pbtxt",
                   fs::copy_options::overwrite_existing);
@@ -275,12 +380,31 @@ int run_sweep_command(int argc, char** argv) {
 
   const SweepTable table(experiment);
   SweepStore store(out_dir, table.csv_header(), points);
-  std::vector<const SweepPoint*> pending;
-  for (const SweepPoint& p : points) {
-    if (!store.finished(p)) pending.push_back(&p);
+  if (shard) {
+    // Written before any point runs: a task that dies leaves a folder the
+    // merge recognizes and calls incomplete, naming the command that resumes it.
+    ShardManifest manifest;
+    manifest.experiment = experiment.name;
+    manifest.shard = *shard;
+    manifest.mode = live ? "live" : "offline";
+    manifest.idealized = offline_simulator_options.idealized;
+    manifest.version = kVersion;
+    manifest.file = file;
+    manifest.command = lab_command_line(argc, argv);
+    manifest.points = experiment.points.size();
+    manifest.experiment_digest = experiment_digest(experiment.points);
+    manifest.shard_points = points.size();
+    manifest.shard_digest = points_digest(points);
+    write_manifest(out_dir, manifest);
   }
-  std::cerr << "ffteleop sweep: " << experiment.name << ": " << points.size() << " points ("
-            << points.size() / experiment.controllers.size() << " combinations x "
+  std::vector<const SweepPoint*> pending;
+  for (const SweepPoint* p : points) {
+    if (!store.finished(*p)) pending.push_back(p);
+  }
+  const std::size_t total = experiment.points.size();
+  std::cerr << "ffteleop sweep: " << experiment.name << ": ";
+  if (shard) std::cerr << "shard " << shard_text(*shard) << ": " << points.size() << " of ";
+  std::cerr << total << " points (" << total / experiment.controllers.size() << " combinations x "
             << experiment.controllers.size() << " controllers), "
             << (points.size() - pending.size()) << " already done";
   if (store.rows_discarded() > 0) {
@@ -300,7 +424,8 @@ int run_sweep_command(int argc, char** argv) {
                                 std::min<unsigned>(jobs, std::max<std::size_t>(pending.size(), 1)),
                                 {.on_done =
                                      [&](const SweepPoint& p, const SweepOutcome& o) {
-                                       store.append(p, table.csv_row(p, o), table.json_row(p, o));
+                                       store.append(p, table.csv_row(p, o), table.json_row(p, o),
+                                                    o.wall_time_s);
                                        progress.finished_one();
                                      },
                                  .on_tick = [&] { progress.show(); }});
@@ -319,6 +444,15 @@ int run_sweep_command(int argc, char** argv) {
               << static_cast<long>(pending.size() / std::max(elapsed_s, 1e-9) * 60.0)
               << " runs per minute)" << std::endl;
   }
+  if (shard) {
+    // A shard's figures would show a part of each line: the merge draws them.
+    std::cout << "results: " << store.csv_path() << "\n"
+              << "results: " << store.jsonl_path() << "\n"
+              << "shard " << shard_text(*shard) << ": " << stored << " points, "
+              << (fs::path(out_dir) / kShardManifestFile).string() << "; merge all " << shard->n
+              << " with `ffteleop sweep --merge OUT DIR...`\n";
+    return 0;
+  }
 
   SweepReportInput input;
   input.dir = out_dir;
@@ -326,12 +460,7 @@ int run_sweep_command(int argc, char** argv) {
   input.mode = live ? "live" : "offline";
   input.command_line = lab_command_line(argc, argv);
   input.plot = vm.count("no-plot") == 0;
-  const SweepReport report = write_sweep_report(input);
-  std::cout << "results: " << store.csv_path() << "\n"
-            << "results: " << store.jsonl_path() << "\n";
-  for (const std::string& f : report.figures) std::cout << "figure: " << f << "\n";
-  if (!report.boundaries.empty()) std::cout << "\n" << report.boundaries << "\n";
-  std::cout << "report: " << report.path << "\n";
+  report_and_print(input, &store);
   return 0;
 }
 

@@ -1,7 +1,10 @@
 #include "lab/sweep/sweep_results.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -78,6 +81,13 @@ struct ParsedRow {
   std::string key, digest, rest;  // rest: the row without its index
 };
 
+std::optional<std::size_t> parse_index(std::string_view text) {
+  std::size_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
 // "N,key,digest,..." (keys and digests hold no ',' or '"').
 std::optional<ParsedRow> parse_csv_row(const std::string& line) {
   const std::size_t a = line.find(',');
@@ -87,6 +97,9 @@ std::optional<ParsedRow> parse_csv_row(const std::string& line) {
   const std::size_t c = line.find(',', b + 1);
   if (c == std::string::npos) return std::nullopt;
   ParsedRow row;
+  const auto index = parse_index(std::string_view(line).substr(0, a));
+  if (!index) return std::nullopt;
+  row.index = *index;
   row.key = line.substr(a + 1, b - a - 1);
   row.digest = line.substr(b + 1, c - b - 1);
   row.rest = line.substr(a + 1);
@@ -102,6 +115,10 @@ std::optional<ParsedRow> parse_json_row(const std::string& line) {
   const std::size_t comma = line.find(", ", kIndex.size());
   if (comma == std::string::npos) return std::nullopt;
   ParsedRow row;
+  const auto index =
+      parse_index(std::string_view(line).substr(kIndex.size(), comma - kIndex.size()));
+  if (!index) return std::nullopt;
+  row.index = *index;
   row.rest = line.substr(comma + 2);
   if (!row.rest.starts_with(kKey)) return std::nullopt;
   const std::size_t key_end = row.rest.find('"', kKey.size());
@@ -180,7 +197,6 @@ std::vector<SweepTable::Cell> SweepTable::cells(const SweepPoint& p, const Sweep
   add_number(c, "backward_delay_p50_ms", o.backward_delay_p50_ms);
   add_number(c, "round_trip_p50_ms", o.round_trip_p50_ms);
   add_number(c, "safe_hold_s", o.safe_hold_s);
-  add_number(c, "wall_time_s", o.wall_time_s);
   // Transparency (docs/passivity.md, "Transparency"), appended so that the
   // older columns keep their places.
   add_number(c, "force_error_rms_n", m.force_error_rms_n);
@@ -265,55 +281,197 @@ std::string SweepTable::json_row(const SweepPoint& point, const SweepOutcome& ou
   return line + "}";
 }
 
+namespace {
+
+constexpr const char* kTimingHeader = "index,key,digest,wall_time_s";
+
+struct FileRows {
+  bool header_matches = false;
+  std::size_t found = 0;  // data lines of results.csv
+  std::vector<ParsedRow> csv, json;
+};
+
+// The complete, well-formed rows of both files, in file order.
+FileRows read_files(const std::string& csv_path, const std::string& jsonl_path,
+                    const std::string& header) {
+  FileRows f;
+  const std::vector<std::string> csv_lines = complete_lines(csv_path);
+  if (!csv_lines.empty()) f.found = csv_lines.size() - 1;
+  if (!csv_lines.empty() && csv_lines.front() == header) {
+    f.header_matches = true;
+    const std::size_t columns = csv_columns(header);
+    for (std::size_t i = 1; i < csv_lines.size(); ++i) {
+      auto row = parse_csv_row(csv_lines[i]);
+      if (row && csv_columns(csv_lines[i]) == columns) f.csv.push_back(std::move(*row));
+    }
+    for (const std::string& line : complete_lines(jsonl_path)) {
+      if (auto row = parse_json_row(line)) f.json.push_back(std::move(*row));
+    }
+  }
+  return f;
+}
+
+// timing.csv: wall time by key and digest.
+std::map<std::pair<std::string, std::string>, double> read_timing(const std::string& path) {
+  std::map<std::pair<std::string, std::string>, double> times;
+  const std::vector<std::string> lines = complete_lines(path);
+  if (lines.empty() || lines.front() != kTimingHeader) return times;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto row = parse_csv_row(lines[i]);
+    if (!row) continue;
+    const std::size_t comma = row->rest.rfind(',');
+    const std::string value = row->rest.substr(comma + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(v)) {
+      times[{row->key, row->digest}] = v;
+    }
+  }
+  return times;
+}
+
+std::string csv_line(const StoredRow& row) {
+  return std::to_string(row.index) + "," + row.csv + "\n";
+}
+std::string json_line(const StoredRow& row) {
+  return "{\"index\": " + std::to_string(row.index) + ", " + row.json + "\n";
+}
+std::string timing_line(const StoredRow& row) {
+  return std::to_string(row.index) + "," + row.key + "," + row.digest + "," +
+         (row.wall_time_s ? number(*row.wall_time_s) : std::string()) + "\n";
+}
+
+std::string timing_file(const std::string& dir) { return (fs::path(dir) / "timing.csv").string(); }
+
+// Writes the three files afresh beside the old ones and renames them over, so
+// that an interruption leaves either the old or the new files, never half of
+// one. `rows` in index order.
+template <typename Rows>
+void write_files(const std::string& dir, const std::string& header, const Rows& rows) {
+  const std::string csv_path = (fs::path(dir) / "results.csv").string();
+  const std::string jsonl_path = (fs::path(dir) / "results.jsonl").string();
+  const std::string timing_path = timing_file(dir);
+  std::string csv = header + "\n", jsonl, timing = std::string(kTimingHeader) + "\n";
+  for (const StoredRow& row : rows) {
+    csv += csv_line(row);
+    jsonl += json_line(row);
+    timing += timing_line(row);
+  }
+  const std::pair<std::string, const std::string*> files[] = {
+      {jsonl_path, &jsonl}, {csv_path, &csv}, {timing_path, &timing}};
+  for (const auto& [path, text] : files) {
+    const std::string tmp = path + ".tmp";
+    std::FILE* f = open_or_throw(tmp, "wb");
+    try {
+      write_or_throw(f, *text, tmp);
+    } catch (...) {
+      std::fclose(f);
+      throw;
+    }
+    std::fclose(f);
+  }
+  for (const auto& [path, text] : files) fs::rename(path + ".tmp", path);
+}
+
+}  // namespace
+
+StoredResults read_stored_results(const std::string& dir, const std::string& csv_header) {
+  StoredResults out;
+  const FileRows f = read_files((fs::path(dir) / "results.csv").string(),
+                                (fs::path(dir) / "results.jsonl").string(), csv_header);
+  out.header_matches = f.header_matches;
+  // A key's last line in each file counts (as a store appends them).
+  std::map<std::string, const ParsedRow*> json_by_key;
+  for (const ParsedRow& row : f.json) json_by_key[row.key] = &row;
+  std::map<std::string, const ParsedRow*> csv_by_key;
+  for (const ParsedRow& row : f.csv) csv_by_key[row.key] = &row;
+  const auto times = read_timing(timing_file(dir));
+  for (const auto& [key, csv] : csv_by_key) {
+    const auto json = json_by_key.find(key);
+    if (json == json_by_key.end() || json->second->digest != csv->digest ||
+        json->second->index != csv->index) {
+      continue;
+    }
+    StoredRow row{csv->index, key, csv->digest, csv->rest, json->second->rest, std::nullopt};
+    if (const auto t = times.find({key, csv->digest}); t != times.end())
+      row.wall_time_s = t->second;
+    out.rows.push_back(std::move(row));
+  }
+  std::sort(out.rows.begin(), out.rows.end(),
+            [](const StoredRow& a, const StoredRow& b) { return a.index < b.index; });
+  return out;
+}
+
+void write_sweep_results(const std::string& dir, const std::string& csv_header,
+                         const std::vector<StoredRow>& rows) {
+  fs::create_directories(dir);
+  std::vector<StoredRow> sorted = rows;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const StoredRow& a, const StoredRow& b) { return a.index < b.index; });
+  write_files(dir, csv_header, sorted);
+}
+
+namespace {
+
+std::vector<const SweepPoint*> all_points(const std::vector<SweepPoint>& points) {
+  std::vector<const SweepPoint*> out;
+  out.reserve(points.size());
+  for (const SweepPoint& p : points) out.push_back(&p);
+  return out;
+}
+
+}  // namespace
+
 SweepStore::SweepStore(const std::string& dir, std::string csv_header,
                        const std::vector<SweepPoint>& points)
+    : SweepStore(dir, std::move(csv_header), all_points(points)) {}
+
+SweepStore::SweepStore(const std::string& dir, std::string csv_header,
+                       const std::vector<const SweepPoint*>& points)
     : dir_(dir), header_(std::move(csv_header)) {
   fs::create_directories(dir_);
-  for (const SweepPoint& p : points) index_of_[p.key] = p.index;
-  auto point_of = [&](const ParsedRow& row) -> std::optional<std::size_t> {
-    const auto it = index_of_.find(row.key);
-    if (it == index_of_.end() || points[it->second].digest != row.digest) return std::nullopt;
+  std::map<std::string, const SweepPoint*> by_key;
+  for (const SweepPoint* p : points) by_key[p->key] = p;
+  auto point_of = [&](const ParsedRow& row) -> const SweepPoint* {
+    const auto it = by_key.find(row.key);
+    if (it == by_key.end() || it->second->digest != row.digest) return nullptr;
     return it->second;
   };
 
-  const std::vector<std::string> csv_lines = complete_lines(csv_path());
+  const FileRows f = read_files(csv_path(), jsonl_path(), header_);
   std::map<std::size_t, std::string> csv_rows;
-  std::size_t found = 0;
-  if (!csv_lines.empty() && csv_lines.front() == header_) {
-    const std::size_t columns = csv_columns(header_);
-    for (std::size_t i = 1; i < csv_lines.size(); ++i) {
-      ++found;
-      const auto row = parse_csv_row(csv_lines[i]);
-      if (!row || csv_columns(csv_lines[i]) != columns) continue;
-      if (const auto index = point_of(*row)) csv_rows[*index] = row->rest;
-    }
-  } else if (!csv_lines.empty()) {
-    found += csv_lines.size() - 1;
+  for (const ParsedRow& row : f.csv) {
+    if (const SweepPoint* p = point_of(row)) csv_rows[p->index] = row.rest;
   }
-  for (const std::string& line : complete_lines(jsonl_path())) {
-    const auto row = parse_json_row(line);
-    if (!row) continue;
-    const auto index = point_of(*row);
-    if (!index) continue;
-    const auto csv = csv_rows.find(*index);
+  const auto times = read_timing(timing_path());
+  for (const ParsedRow& row : f.json) {
+    const SweepPoint* p = point_of(row);
+    if (p == nullptr) continue;
+    const auto csv = csv_rows.find(p->index);
     if (csv == csv_rows.end()) continue;
-    rows_[*index] = Row{row->digest, csv->second, row->rest};
+    StoredRow stored{p->index, p->key, p->digest, csv->second, row.rest, std::nullopt};
+    if (const auto t = times.find({p->key, p->digest}); t != times.end()) {
+      stored.wall_time_s = t->second;
+    }
+    rows_[p->index] = std::move(stored);
   }
   reused_ = rows_.size();
-  discarded_ = found > reused_ ? found - reused_ : 0;
+  discarded_ = f.found > reused_ ? f.found - reused_ : 0;
   rewrite();
 }
 
 SweepStore::~SweepStore() { close_files(); }
 
 void SweepStore::close_files() {
-  if (csv_ != nullptr) std::fclose(csv_);
-  if (jsonl_ != nullptr) std::fclose(jsonl_);
-  csv_ = jsonl_ = nullptr;
+  for (std::FILE** f : {&csv_, &jsonl_, &timing_}) {
+    if (*f != nullptr) std::fclose(*f);
+    *f = nullptr;
+  }
 }
 
 std::string SweepStore::csv_path() const { return (fs::path(dir_) / "results.csv").string(); }
 std::string SweepStore::jsonl_path() const { return (fs::path(dir_) / "results.jsonl").string(); }
+std::string SweepStore::timing_path() const { return timing_file(dir_); }
 
 bool SweepStore::finished(const SweepPoint& point) const {
   const auto it = rows_.find(point.index);
@@ -321,12 +479,13 @@ bool SweepStore::finished(const SweepPoint& point) const {
 }
 
 void SweepStore::append(const SweepPoint& point, const std::string& csv_row,
-                        const std::string& json_row) {
-  const std::string index = std::to_string(point.index);
+                        const std::string& json_row, std::optional<double> wall_time_s) {
+  StoredRow row{point.index, point.key, point.digest, csv_row, json_row, wall_time_s};
   // JSON Lines first: a row counts only once it is in both files.
-  write_or_throw(jsonl_, "{\"index\": " + index + ", " + json_row + "\n", jsonl_path());
-  write_or_throw(csv_, index + "," + csv_row + "\n", csv_path());
-  rows_[point.index] = Row{point.digest, csv_row, json_row};
+  write_or_throw(jsonl_, json_line(row), jsonl_path());
+  write_or_throw(csv_, csv_line(row), csv_path());
+  write_or_throw(timing_, timing_line(row), timing_path());
+  rows_[point.index] = std::move(row);
 }
 
 std::size_t SweepStore::finalize() {
@@ -334,30 +493,15 @@ std::size_t SweepStore::finalize() {
   return rows_.size();
 }
 
-// Writes both files afresh beside the old ones and renames them over, so that
-// an interruption leaves either the old or the new files, never half of one.
 void SweepStore::rewrite() {
   close_files();
-  const std::string csv_tmp = csv_path() + ".tmp", jsonl_tmp = jsonl_path() + ".tmp";
-  std::string csv = header_ + "\n", jsonl;
-  for (const auto& [index, row] : rows_) {
-    csv += std::to_string(index) + "," + row.csv + "\n";
-    jsonl += "{\"index\": " + std::to_string(index) + ", " + row.json + "\n";
-  }
-  for (const auto& [path, text] : {std::pair{csv_tmp, csv}, std::pair{jsonl_tmp, jsonl}}) {
-    std::FILE* f = open_or_throw(path, "wb");
-    try {
-      write_or_throw(f, text, path);
-    } catch (...) {
-      std::fclose(f);
-      throw;
-    }
-    std::fclose(f);
-  }
-  fs::rename(jsonl_tmp, jsonl_path());
-  fs::rename(csv_tmp, csv_path());
+  std::vector<StoredRow> rows;
+  rows.reserve(rows_.size());
+  for (const auto& [index, row] : rows_) rows.push_back(row);
+  write_files(dir_, header_, rows);
   csv_ = open_or_throw(csv_path(), "ab");
   jsonl_ = open_or_throw(jsonl_path(), "ab");
+  timing_ = open_or_throw(timing_path(), "ab");
 }
 
 }  // namespace ffteleop

@@ -4,7 +4,9 @@
 # a rerun skips finished points; a sweep interrupted by SIGINT or killed with
 # SIGKILL resumes to the same results; the figures and the report (also from
 # `ffteleop report DIR`) exist and are not empty; a bad file exits 2 with its
-# location; --passivity sweeps the link layers as an axis of strings.
+# location; --passivity sweeps the link layers as an axis of strings; shards
+# (--shard K/N) merged with --merge equal the single sweep byte for byte, and
+# the merge refuses an incomplete or mixed set (docs/cluster.md).
 # Usage: sweep_test.sh FFTELEOP
 set -u
 FF=$1
@@ -108,13 +110,6 @@ axis {
 }
 EOF
 "$FF" sweep "$TMP/long.pbtxt" --out "$TMP/ref" --jobs 1 --no-plot >/dev/null 2>&1
-without_wall_time() { # the only column that differs between two runs
-  /usr/bin/python3 -c '
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-i = rows[0].index("wall_time_s")
-for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
-}
 for sig in INT KILL; do
   "$FF" sweep "$TMP/long.pbtxt" --out "$TMP/$sig" --jobs 1 --no-plot >/dev/null 2>"$TMP/$sig.err" &
   SWEEP_PID=$!
@@ -137,9 +132,11 @@ for sig in INT KILL; do
   check "$sig: stopped part way ($rows of 60 rows)" sh -c "[ $rows -ge 1 ] && [ $rows -lt 60 ]"
   "$FF" sweep "$TMP/long.pbtxt" --out "$TMP/$sig" --jobs 2 --no-plot >/dev/null 2>"$TMP/$sig.err2"
   check "$sig: the rerun reuses the stored points" grep -q "already done; running" "$TMP/$sig.err2"
-  without_wall_time "$TMP/ref/results.csv" >"$TMP/ref.cut"
-  without_wall_time "$TMP/$sig/results.csv" >"$TMP/$sig.cut"
-  check "$sig: resumed results equal an uninterrupted sweep's" cmp -s "$TMP/ref.cut" "$TMP/$sig.cut"
+  # Run times are in timing.csv, not in the rows: the files are equal byte for byte.
+  check "$sig: resumed results.csv equals an uninterrupted sweep's" \
+    cmp -s "$TMP/ref/results.csv" "$TMP/$sig/results.csv"
+  check "$sig: resumed results.jsonl equals an uninterrupted sweep's" \
+    cmp -s "$TMP/ref/results.jsonl" "$TMP/$sig/results.jsonl"
 done
 
 # 5. A bad file: exit 2, one line with file:line:column.
@@ -207,6 +204,74 @@ check "--passivity rerun skips all 3 points" grep -q "3 already done; running 0"
 check "--passivity with an unknown name exits 2" [ $? -eq 2 ]
 check "... naming it and the registered ones" \
   grep -q "^ffteleop sweep: --passivity: unknown passivity method 'tdpaa' (registered: none, tdpa, wave)" "$TMP/pbad.err"
+
+# 7. Shards and their merge (docs/cluster.md): the merged folder equals the
+# single sweep of section 1 (results, figures, tables) byte for byte; the merge
+# refuses, writing nothing, a shard missing, twice, of another N or experiment,
+# incomplete or stale; resuming the incomplete shard mends it.
+check "run time in timing.csv, one line per point" \
+  sh -c "[ \$(wc -l <'$TMP/s/timing.csv') -eq 10 ] && head -1 '$TMP/s/timing.csv' | grep -qx 'index,key,digest,wall_time_s'"
+check "no wall_time_s in the rows" sh -c "! grep -q wall_time '$TMP/s/results.csv' '$TMP/s/results.jsonl'"
+"$FF" sweep "$TMP/small.pbtxt" --shard 2/2 --list >"$TMP/list2"
+check "--shard 2/2 --list: the odd indices" sh -c "[ \"\$(cut -d' ' -f1 '$TMP/list2' | tr '\n' ' ')\" = '1 3 5 7 ' ]"
+for k in 1 2; do
+  "$FF" sweep "$TMP/small.pbtxt" --shard $k/2 --out "$TMP/sh$k" --jobs 2 >/dev/null 2>"$TMP/sh$k.err"
+  check "shard $k/2 exits 0" [ $? -eq 0 ]
+done
+check "a shard writes its manifest and no report" \
+  sh -c "grep -q '\"shards\": 2' '$TMP/sh1/shard.json' && [ ! -e '$TMP/sh1/report.md' ] && [ ! -e '$TMP/sh1/figures' ]"
+check "shard 1/2 ran 5 of 9 points" grep -q "shard 1/2: 5 of 9 points" "$TMP/sh1.err"
+"$FF" sweep --merge "$TMP/m" "$TMP/sh2" "$TMP/sh1" >"$TMP/m.out" 2>"$TMP/m.err"
+check "merge exits 0" [ $? -eq 0 ]
+for f in results.csv results.jsonl experiment.pbtxt figures/tables.md; do
+  check "merged $f equals the single sweep's" cmp -s "$TMP/s/$f" "$TMP/m/$f"
+done
+same_figures() {
+  n=0
+  for f in "$TMP/s"/figures/*.png; do
+    cmp -s "$f" "$TMP/m/figures/$(basename "$f")" || { echo "  differs: $(basename "$f")"; return 1; }
+    n=$((n + 1))
+  done
+  [ "$n" -ge 10 ]
+}
+check "merged figures equal the single sweep's, byte for byte" same_figures
+# report.md differs in its command block only (the merge and the shards' commands).
+strip_command() { awk '/^```sh$/ { skip = 1 } !skip { print } /^```$/ && skip { skip = 0 }' "$1"; }
+strip_command "$TMP/s/report.md" >"$TMP/s.report"
+strip_command "$TMP/m/report.md" >"$TMP/m.report"
+check "merged report.md equals the single one but for the command" cmp -s "$TMP/s.report" "$TMP/m.report"
+check "merged report.md names the shards' commands" grep -q "^# shard 2/2: ffteleop sweep .*--shard 2/2" "$TMP/m/report.md"
+refused() { # refused NAME PATTERN DIR...: exit 2, the message, nothing written
+  name=$1 pattern=$2
+  shift 2
+  rm -rf "$TMP/r"
+  "$FF" sweep --merge "$TMP/r" "$@" >/dev/null 2>"$TMP/r.err"
+  rc=$?
+  check "merge refuses $name (exit 2, nothing written)" sh -c "[ $rc -eq 2 ] && [ ! -e '$TMP/r' ]"
+  check "... saying so: $pattern" grep -q -- "$pattern" "$TMP/r.err"
+}
+refused "a missing shard" "shard 2 of 2 missing" "$TMP/sh1"
+refused "a shard twice" "sh1: shard 1/2 again" "$TMP/sh1" "$TMP/sh2" "$TMP/sh1"
+"$FF" sweep "$TMP/small.pbtxt" --shard 3/3 --out "$TMP/n3" >/dev/null 2>&1
+refused "a shard of another N" "n3: shard 3/3, but .*sh1 is shard 1/2" "$TMP/sh1" "$TMP/sh2" "$TMP/n3"
+sed 's/values: \[0, 0.2, 0.4\]/values: [0, 0.2, 0.3]/' "$TMP/small.pbtxt" >"$TMP/other.pbtxt"
+"$FF" sweep "$TMP/other.pbtxt" --shard 2/2 --out "$TMP/o2" >/dev/null 2>&1
+refused "a shard of another experiment" "o2: a different experiment" "$TMP/sh1" "$TMP/o2"
+refused "a folder that is no shard" "s: no shard.json" "$TMP/sh1" "$TMP/s"
+cp -r "$TMP/sh2" "$TMP/cut"
+sed -i '$d' "$TMP/cut/results.csv"
+refused "an incomplete shard" "cut: shard 2/2 is incomplete: 1 of its 4 points has no row" "$TMP/sh1" "$TMP/cut"
+cp -r "$TMP/sh2" "$TMP/stale"
+sed -i '2s/^\([0-9]*,[^,]*\),[0-9a-f]*,/\1,0123456789abcdef,/' "$TMP/stale/results.csv"
+sed -i '1s/"digest": "[0-9a-f]*"/"digest": "0123456789abcdef"/' "$TMP/stale/results.jsonl"
+refused "a stale point" "stale: point 1 .* is stale" "$TMP/sh1" "$TMP/stale"
+"$FF" sweep "$TMP/small.pbtxt" --shard 2/2 --out "$TMP/cut" >/dev/null 2>"$TMP/cut.err"
+check "rerunning the incomplete shard runs only its missing point" grep -q "3 already done; running 1" "$TMP/cut.err"
+"$FF" sweep --merge "$TMP/m2" "$TMP/sh1" "$TMP/cut" --no-plot >/dev/null 2>&1
+check "then the merge equals the single sweep" cmp -s "$TMP/s/results.csv" "$TMP/m2/results.csv"
+"$FF" sweep "$TMP/small.pbtxt" --shard 3/2 >/dev/null 2>"$TMP/bad-shard.err"
+check "--shard 3/2 exits 2, saying why" \
+  sh -c "[ $? -eq 2 ] && grep -q -- '--shard 3/2: K must be in \[1, N\]' '$TMP/bad-shard.err'"
 
 [ $fail -eq 0 ] && echo "all sweep checks passed"
 exit $fail

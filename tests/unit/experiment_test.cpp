@@ -449,7 +449,7 @@ TEST_F(Store, TransparencyColumnsComeAfterTheOlderOnes) {
       "collision_settling_20_s,control_tv_n,max_abs_fc_dot_nps,peak_contact_force_n,"
       "max_abs_velocity_mps,max_velocity_after_puncture_mps,max_abs_fc_n,final_measured_force_n,"
       "puncture_time_s,contact_time_s,duration_s,finite,forward_delay_p50_ms,"
-      "backward_delay_p50_ms,round_trip_p50_ms,safe_hold_s,wall_time_s,force_error_rms_n,"
+      "backward_delay_p50_ms,round_trip_p50_ms,safe_hold_s,force_error_rms_n,"
       "contact_force_error_rms_n,max_abs_position_drift_m,dissipated_energy_j,forward,backward,";
   EXPECT_NE(header.find(older), std::string::npos) << header.substr(0, 600);
   SweepOutcome o = outcome(2.0);
