@@ -49,7 +49,9 @@ target_link_libraries(ffteleop_lab
     Boost::program_options
     Boost::filesystem
     Threads::Threads
-  PRIVATE ffteleop_dds ffteleop_warnings ${FFTELEOP_NLOPT})
+  PRIVATE ffteleop_dds ffteleop_warnings)
+# Public: the tune tests call NLopt too (tests/unit/tune_model_test.cpp).
+target_link_libraries(ffteleop_lab PUBLIC ${FFTELEOP_NLOPT})
 target_compile_definitions(ffteleop_lab PRIVATE FFTELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(ffteleop commands/main.cpp)

@@ -103,6 +103,13 @@ ffteleop_unit_test(shard_test SOURCES unit/shard_test.cpp LIBS ffteleop_lab)
 ffteleop_unit_test(status_line_test SOURCES unit/status_line_test.cpp LIBS ffteleop_lab)
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# `ffteleop tune` (docs/tuning.md): the pure model and search, the tune
+# section's located errors, and end to end (known optimum, determinism,
+# resume after SIGINT, bad files).
+ffteleop_unit_test(tune_model_test SOURCES unit/tune_model_test.cpp LIBS ffteleop_lab)
+ffteleop_unit_test(tune_spec_test SOURCES unit/tune_spec_test.cpp LIBS ffteleop_lab)
+add_test(NAME tune COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/tune_test.sh $<TARGET_FILE:ffteleop>)
+set_tests_properties(tune PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # stall_evidence, rerun_on_stall.sh and their tests (docs/testing.md).
 add_subdirectory(support)

@@ -134,7 +134,13 @@ TuneExperiment load_tune(const std::string& path) {
       try {
         apply_override(probe, p.path() + "=" + num(value));
       } catch (const ConfigError& error) {
-        fail(loc, what + " " + name + " = " + num(value) + ": " + strip_set(error.what()));
+        // "backstepping.g1 = 0: must be > 0" -> "must be > 0" after our own "from = 0".
+        std::string reason = strip_set(error.what());
+        const std::size_t colon = reason.find(": ");
+        if (reason.starts_with(p.path() + " = ") && colon != std::string::npos) {
+          reason = reason.substr(colon + 2);
+        }
+        fail(loc, what + " " + name + " = " + num(value) + ": " + reason);
       }
     }
     if (param.from >= param.to) {

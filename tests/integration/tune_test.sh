@@ -1,0 +1,189 @@
+#!/bin/sh
+# `ffteleop tune` end to end (docs/tuning.md): a tune whose optimum is
+# analytic finds it (duration_s is the simulated time the parameter sets, so
+# (duration_s - 1.7)^2 is least at 1.7, to the 1 ms step); the same file and
+# seed give byte-identical tune.json, best.pbtxt and convergence.csv, also
+# with another --jobs; a tune interrupted by SIGINT resumes from its stored
+# rows to the uninterrupted result without running any point twice; a
+# complete rerun runs nothing; two objectives give a Pareto front; bad tune
+# files exit 2 with file:line:column and run nothing.
+# Usage: tune_test.sh FFTELEOP
+set -u
+FF=$1
+TMP=$(mktemp -d)
+TUNE_PID=""
+cleanup() {
+  [ -n "$TUNE_PID" ] && kill -KILL "$TUNE_PID" 2>/dev/null
+  rm -rf "$TMP"
+}
+trap cleanup EXIT INT TERM
+. "$(dirname "$0")/../support/check.sh"
+PLOT=--no-plot
+if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then PLOT=""; fi
+json() {  # json FILE EXPRESSION (python, `j` is the file's object)
+  /usr/bin/python3 -c "import json, sys; j = json.load(open(sys.argv[1])); print($2)" "$1"
+}
+
+check "--help names the options" sh -c \
+  "'$FF' tune --help | grep -q -- --max-evaluations && '$FF' tune --help | grep -q -- --list"
+
+# 1. The known optimum.
+cat >"$TMP/known.pbtxt" <<'EOF2'
+name: "known"
+controllers: "direct"
+tune {
+  param { path: "simulation.duration_s" from: 1 to: 3 }
+  objective { term { metric: "duration_s" target: 1.7 } }
+  search { global_evaluations: 30 local_evaluations: 40 starts: 2 seed: 3 tolerance: 1e-6 }
+}
+EOF2
+"$FF" tune "$TMP/known.pbtxt" --out "$TMP/k1" $PLOT >"$TMP/k1.out" 2>"$TMP/k1.err"
+check "known optimum: exit 0" [ $? -eq 0 ]
+best=$(json "$TMP/k1/tune.json" 'j["best"]["params"]["simulation.duration_s"]')
+check "known optimum: duration_s $best within 1 ms of 1.7" \
+  /usr/bin/python3 -c "import sys; sys.exit(abs($best - 1.7) > 1e-3)"
+check "known optimum: objective 0 (duration_s of the run is 1.700 s)" \
+  [ "$(json "$TMP/k1/tune.json" 'j["best"]["value"]')" = "0" ]
+check "progress lines on stderr (not a terminal)" grep -q "^tune: .* evaluations .*best" "$TMP/k1.err"
+check "best.pbtxt runs with sim --config" sh -c \
+  "'$FF' sim --controller direct --config '$TMP/k1/best.pbtxt' --json | grep -q '\"duration_s\": 1.7[,}]'"
+check "report.md has the sensitivity table" grep -q "^### Sensitivity" "$TMP/k1/report.md"
+check "convergence.csv: one row per evaluation" sh -c \
+  "[ \$((\$(wc -l <'$TMP/k1/convergence.csv') - 1)) -eq $(json "$TMP/k1/tune.json" 'j["evaluations"]') ]"
+[ -z "$PLOT" ] && check "figures/convergence.png" test -s "$TMP/k1/figures/convergence.png"
+
+# 2. The same file and seed give the same answer (another --jobs too).
+"$FF" tune "$TMP/known.pbtxt" --out "$TMP/k2" --jobs 1 --no-plot >/dev/null 2>&1
+for f in tune.json best.pbtxt convergence.csv; do
+  check "same seed: $f byte-identical (--jobs 1 against all cores)" cmp -s "$TMP/k1/$f" "$TMP/k2/$f"
+done
+"$FF" tune "$TMP/known.pbtxt" --out "$TMP/k3" --seed 4 --no-plot >/dev/null 2>&1
+check "another --seed: another path" sh -c "! cmp -s '$TMP/k1/convergence.csv' '$TMP/k3/convergence.csv'"
+"$FF" tune "$TMP/known.pbtxt" --out "$TMP/k1" --no-plot >/dev/null 2>&1
+check "a complete rerun runs nothing" [ "$(json "$TMP/k1/tune.json" 'j["runs"]')" = "0" ]
+check "... and gives the same best" sh -c "[ '$(json "$TMP/k1/tune.json" 'j["best"]')' = '$(json "$TMP/k2/tune.json" 'j["best"]')' ]"
+
+# 3. Interrupted by SIGINT, resumed: the uninterrupted result, no point run twice.
+cat >"$TMP/slow.pbtxt" <<'EOF2'
+name: "slow"
+controllers: "direct" controllers: "backstepping" controllers: "tuning"
+tune {
+  param { path: "simulation.duration_s" from: 16 to: 32 }
+  param { path: "backstepping.lambda" from: 0.5 to: 2 controllers: "tuning" }
+  objective { term { metric: "duration_s" target: 24 }
+              term { metric: "control_tv_n" controller: "tuning" weight: 1 } }
+  search { global_evaluations: 40 local_evaluations: 20 starts: 2 seed: 5 }
+}
+EOF2
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/ref" --no-plot >/dev/null 2>&1
+check "slow: exit 0" [ $? -eq 0 ]
+check "slow: one best file per controller (a parameter applies to tuning only)" \
+  test -s "$TMP/ref/best-tuning.pbtxt" -a -s "$TMP/ref/best-direct.pbtxt" -a ! -e "$TMP/ref/best.pbtxt"
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/int" --no-plot >/dev/null 2>"$TMP/int.err" &
+TUNE_PID=$!
+i=0
+while [ "$i" -lt 400 ]; do
+  rows=$(($(cat "$TMP/int/results.csv" 2>/dev/null | wc -l) - 1))
+  [ "$rows" -ge 30 ] && break
+  sleep 0.02
+  i=$((i + 1))
+done
+kill -INT "$TUNE_PID"
+wait "$TUNE_PID"
+rc=$?
+TUNE_PID=""
+check "SIGINT: exit 130 and says how to resume" \
+  sh -c "[ $rc -eq 130 ] && grep -q 'run the same command again to resume' '$TMP/int.err'"
+stored=$(($(wc -l <"$TMP/int/results.csv") - 1))
+total=$(($(wc -l <"$TMP/ref/results.csv") - 1))
+check "SIGINT: stopped part way ($stored of $total runs stored)" \
+  sh -c "[ $stored -ge 30 ] && [ $stored -lt $total ]"
+cp "$TMP/int/results.csv" "$TMP/int-snapshot.csv"
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/int" --no-plot >/dev/null 2>&1
+check "resumed: exit 0" [ $? -eq 0 ]
+check "resumed: every stored run reused" \
+  [ "$(json "$TMP/int/tune.json" 'j["reused"]')" = "$stored" ]
+check "resumed: runs now + runs stored = the uninterrupted run's runs (none twice)" sh -c \
+  "[ \$(($(json "$TMP/int/tune.json" 'j["runs"]') + $stored)) -eq $(json "$TMP/ref/tune.json" 'j["runs"]') ]"
+/usr/bin/python3 - "$TMP/int/results.csv" "$TMP/int-snapshot.csv" "$TMP/ref/results.csv" <<'EOF2'
+import csv, sys
+def rows(path):
+    return [r for r in csv.DictReader(open(path, newline=""))]
+final, snap, ref = rows(sys.argv[1]), rows(sys.argv[2]), rows(sys.argv[3])
+keys = [r["key"] for r in final]
+assert len(keys) == len(set(keys)), "a key stored twice"
+assert sorted(keys) == sorted(r["key"] for r in ref), "not the uninterrupted run's keys"
+by_key = {r["key"]: r for r in final}
+for r in snap:  # the interrupted run's rows are kept as they were (not run again)
+    a = dict(r); b = dict(by_key[r["key"]]); a.pop("index"); b.pop("index")
+    assert a == b, r["key"]
+EOF2
+check "resumed: keys unique, the uninterrupted run's, stored rows unchanged" [ $? -eq 0 ]
+for f in best-direct.pbtxt best-backstepping.pbtxt best-tuning.pbtxt convergence.csv; do
+  check "resumed: $f equals the uninterrupted run's" cmp -s "$TMP/ref/$f" "$TMP/int/$f"
+done
+check "resumed: tune.json's best and evaluations equal the uninterrupted run's" sh -c \
+  "[ '$(json "$TMP/int/tune.json" '(j["best"], j["evaluations"], j["base"])')' = '$(json "$TMP/ref/tune.json" '(j["best"], j["evaluations"], j["base"])')' ]"
+
+# 4. Two objectives: the Pareto front of the evaluations.
+cat >"$TMP/two.pbtxt" <<'EOF2'
+name: "two"
+controllers: "direct"
+tune {
+  param { path: "simulation.duration_s" from: 1 to: 3 }
+  objective { name: "near" term { metric: "duration_s" target: 1.5 } }
+  objective { name: "far" term { metric: "duration_s" target: 2.5 } }
+  search { global_evaluations: 30 local_evaluations: 10 starts: 1 }
+}
+EOF2
+"$FF" tune "$TMP/two.pbtxt" --out "$TMP/two" --no-plot >/dev/null 2>&1
+/usr/bin/python3 - "$TMP/two/pareto.csv" "$TMP/two/convergence.csv" <<'EOF2'
+import csv, sys
+front = list(csv.DictReader(open(sys.argv[1])))
+every = [r for r in csv.DictReader(open(sys.argv[2])) if r["feasible"] == "true"]
+assert len(front) >= 3, len(front)
+for p in front:  # non-dominated, inside [1.5, 2.5]
+    d = float(p["simulation.duration_s"])
+    assert 1.5 - 1e-3 <= d <= 2.5 + 1e-3, d
+    for q in every:
+        assert not (float(q["near"]) <= float(p["near"]) and float(q["far"]) <= float(p["far"])
+                    and (float(q["near"]), float(q["far"])) != (float(p["near"]), float(p["far"])))
+EOF2
+check "two objectives: pareto.csv is the non-dominated set" [ $? -eq 0 ]
+check "two objectives: the report's Pareto table" grep -q "^## Pareto front" "$TMP/two/report.md"
+
+# 5. Bad files: located errors, nothing run.
+bad() {  # bad NAME EXPECTED-MESSAGE TUNE-BODY
+  printf 'controllers: "direct"\ntune {\n%s\n}\n' "$3" >"$TMP/$1.pbtxt"
+  "$FF" tune "$TMP/$1.pbtxt" --out "$TMP/bad-$1" >/dev/null 2>"$TMP/$1.err"
+  rc=$?
+  check "bad file ($1): exit 2, '$2'" sh -c "[ $rc -eq 2 ] && grep -qF -- '$TMP/$1.pbtxt:$2' '$TMP/$1.err'"
+  check "bad file ($1): nothing run" test ! -e "$TMP/bad-$1/results.csv"
+}
+OBJ='objective { term { metric: "duration_s" } }'
+bad bounds '3:47: tune param simulation.duration_s to = 1: must be above from = 3' \
+  "param { path: \"simulation.duration_s\" from: 3 to: 1 }
+$OBJ"
+bad log '3:38: tune param link.forward_delay_s from = 0: scale LOG needs from > 0' \
+  "param { path: \"link.forward_delay_s\" from: 0 to: 1 scale: LOG }
+$OBJ"
+bad range '3:47: tune param simulation.duration_s to = 200000: must be in (0, 1e+05]' \
+  "param { path: \"simulation.duration_s\" from: 1 to: 200000 }
+$OBJ"
+bad path '3:9: tune param path = "simulation.duration": no such scenario field' \
+  "param { path: \"simulation.duration\" from: 1 to: 2 }
+$OBJ"
+bad empty '4:1: tune objective objective1: empty' \
+  'param { path: "simulation.duration_s" from: 1 to: 2 }
+objective { }'
+bad metric '4:20: tune objective objective1 term metric = "duration": unknown metric' \
+  'param { path: "simulation.duration_s" from: 1 to: 2 }
+objective { term { metric: "duration" } }'
+bad claims '4:13: tune objective objective1 claims_distance = true: needs the controllers' \
+  'param { path: "simulation.duration_s" from: 1 to: 2 }
+objective { claims_distance: true }'
+
+"$FF" tune "$TMP/known.pbtxt" --list --out "$TMP/listed" >"$TMP/list.out" 2>&1
+check "--list prints the space and runs nothing" sh -c \
+  "grep -q 'simulation.duration_s in \[1, 3\] linear' '$TMP/list.out' && [ ! -e '$TMP/listed' ]"
+exit $fail
