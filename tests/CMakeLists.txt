@@ -103,6 +103,10 @@ ffteleop_unit_test(shard_test SOURCES unit/shard_test.cpp LIBS ffteleop_lab)
 ffteleop_unit_test(status_line_test SOURCES unit/status_line_test.cpp LIBS ffteleop_lab)
 add_test(NAME sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/sweep_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# A sweep as a Slurm array job on a one-node cluster of the test's own, in a
+# network namespace (root; docs/cluster.md): merged = single sweep, byte for byte.
+add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm_test.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(slurm PROPERTIES LABELS slurm TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # `ffteleop tune` (docs/tuning.md): the pure model and search, the tune
 # section's located errors, and end to end (known optimum, determinism,
 # resume after SIGINT, bad files).
