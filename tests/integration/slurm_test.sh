@@ -12,7 +12,9 @@
 #     that task resubmitted alone (sbatch --array=2) takes N from the other
 #     shards, and the merge gives the same bytes again;
 #  3. the merge refuses a shard of another N (one task with FFTELEOP_SHARDS=3)
-#     and a shard of another experiment.
+#     and a shard of another experiment;
+#  4. --live: two tasks at once, each with its own DDS domains, each row with
+#     the delays of its own point's netem.
 # Usage: slurm_test.sh BIN_DIR. Needs root (namespace, daemons); exits 77
 # (skipped) without root, Slurm, munge or matplotlib.
 set -u
@@ -206,6 +208,39 @@ sed 's/duration_s: 20/duration_s: 19/' "$EXP" >"$TMP/other.pbtxt"
 check "the merge refuses a shard of another experiment" \
   sh -c "[ $? -eq 2 ] && grep -q 'a different experiment' '$TMP/e.err' && [ ! -e '$TMP/m4' ]" ||
   cat "$TMP/e.err"
+# 4. Live points: two tasks at once on the node, each through its own master,
+# netem and slave on DDS domains of its own (FFTELEOP_DOMAIN_BASE + 2T): each
+# measures its own point's delays.
+cat >"$TMP/live.pbtxt" <<'EOF2'
+name: "live-small"
+controllers: "tuning"
+scenario { simulation { duration_s: 3 } }
+forward: "delay {one_way_ms}ms"
+backward: "delay {one_way_ms}ms"
+axis { name: "one_way_ms" values: [20, 60] }
+EOF2
+submit --array=0-1 -c 1 --export=ALL,FFTELEOP_DOMAIN_BASE=150 "$SBATCH" "$TMP/live.pbtxt" "$TMP/live" \
+  --live --no-status
+check "a live array of 2 tasks exits 0" [ $? -eq 0 ] || tail -n 5 "$TMP"/logs/*
+check "... the tasks on DDS domains 150 and 152" sh -c \
+  "grep -q -- '--domain 150' '$TMP/live/shard-1/shard.json' && grep -q -- '--domain 152' '$TMP/live/shard-2/shard.json'"
+"$FF" sweep --merge "$TMP/live/merged" "$TMP"/live/shard-* --no-plot >/dev/null 2>"$TMP/live.err"
+check "the live shards merge" [ $? -eq 0 ] || cat "$TMP/live.err"
+own_delays() {
+  /usr/bin/python3 - "$TMP/live/merged/results.csv" <<'EOF2'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = len(rows) == 2
+for r in rows:
+    spec = float(r["one_way_ms"])
+    for c in ("forward_delay_p50_ms", "backward_delay_p50_ms"):
+        if r[c] == "" or abs(float(r[c]) - spec) > 2.0:
+            print(f"  {r['key']}: {c} = {r[c]!r}, spec {spec} ms")
+            ok = False
+sys.exit(0 if ok else 1)
+EOF2
+}
+check "... each row measured its own netem's delay (p50 within 2 ms)" own_delays
 echo "slurm test: $(($(date +%s) - start)) s after the cluster was up"
 
 [ $fail -eq 0 ] && echo "all slurm checks passed"
