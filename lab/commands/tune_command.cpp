@@ -53,8 +53,9 @@ void print_space(const TuneExperiment& t) {
   }
   const tune::SearchSettings& s = spec.search;
   const tune::Budget b = tune::budget(s, static_cast<std::size_t>(s.starts));
-  std::cout << "\n  search: " << s.global << " (" << b.global << " evaluations, base first), then "
-            << s.local << " from " << s.starts << " starts (" << b.local_each
+  std::cout << "\n  search: " << s.global << " (" << b.global << " evaluations, base first, "
+            << s.global_lanes << (s.global_lanes == 1 ? " lane" : " lanes") << "), then " << s.local
+            << " from " << s.starts << " starts (" << b.local_each
             << " evaluations each), tolerance " << format_axis_value(s.tolerance) << ", seed "
             << s.seed << "\n";
 }

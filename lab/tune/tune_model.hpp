@@ -59,6 +59,10 @@ struct SearchSettings {
   int starts = 4;
   std::uint64_t seed = 1;
   int global_evaluations = 200;
+  // Independent global searches in lockstep (seeds seed, seed + 1, ...)
+  // sharing global_evaluations: with one new run per evaluation, set it to
+  // the number of cores to keep them busy in the global stage.
+  int global_lanes = 1;
   int local_evaluations = 100;
   double tolerance = 1e-4;
   std::optional<int> max_evaluations;  // --max-evaluations: a cap on all of them

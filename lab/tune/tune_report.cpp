@@ -277,9 +277,11 @@ TuneReport write_tune_report(const TuneReportInput& in) {
   }
   const tune::SearchSettings& s = spec.search;
   md << ".\n\nSearch: global `" << s.global << "` (" << s.global_evaluations
-     << " evaluations, the base point first), then local `" << s.local << "` from the " << s.starts
-     << " best distinct points (" << s.local_evaluations << " evaluations each), tolerance "
-     << short_number(s.tolerance) << " in [0, 1] coordinates, seed " << s.seed;
+     << " evaluations, the base point first"
+     << (s.global_lanes > 1 ? ", shared by " + std::to_string(s.global_lanes) + " lanes" : "")
+     << "), then local `" << s.local << "` from the " << s.starts << " best distinct points ("
+     << s.local_evaluations << " evaluations each), tolerance " << short_number(s.tolerance)
+     << " in [0, 1] coordinates, seed " << s.seed;
   if (s.max_evaluations) md << ", at most " << *s.max_evaluations << " evaluations in all";
   md << ".\n\n"
      << trials.size() << " evaluations: " << in.runs << " runs simulated now, " << in.reused
@@ -293,7 +295,7 @@ TuneReport write_tune_report(const TuneReportInput& in) {
          << describe_values(spec.params, tune::to_values(spec.params, l.start)) << " | "
          << short_number(l.best_value) << " | " << l.evaluations << " | " << l.result << " |\n";
     };
-    row("global", in.summary->global);
+    for (const tune::LaneSummary& l : in.summary->global) row("global", l);
     for (const tune::LaneSummary& l : in.summary->local) row("local", l);
     md << "\n";
   }

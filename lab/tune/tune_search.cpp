@@ -142,42 +142,61 @@ SearchSummary run_search(const SearchSettings& s, const std::vector<double>& bas
     const std::lock_guard lock(stopped_mutex);
     out.stopped = true;
   };
-  std::vector<std::vector<double>> history_u;
-  std::vector<double> history_value;
   const Budget first = budget(s, 0);
-
-  out.global.algorithm = s.global;
-  out.global.start = base_u;
-  lanes(1, [&](std::size_t lane) {
-    nlopt::srand(s.seed);
-    LaneContext c{&evaluator, lane, &out.global, &history_u, &history_value};
+  // The global stage: lane 0 asks the base point first; the rest of the
+  // budget is shared by the lanes (each its own NLopt run and seed).
+  const std::size_t global_lanes =
+      s.global == "none" ? 1
+                         : std::clamp<std::size_t>(static_cast<std::size_t>(s.global_lanes), 1,
+                                                   static_cast<std::size_t>(first.global));
+  const int rest = first.global - 1;
+  std::vector<std::vector<std::vector<double>>> history_u(global_lanes);
+  std::vector<std::vector<double>> history_value(global_lanes);
+  out.global.resize(global_lanes);
+  for (LaneSummary& l : out.global) {
+    l.algorithm = s.global;
+    l.start = base_u;
+  }
+  lanes(global_lanes, [&](std::size_t lane) {
+    nlopt::srand(s.seed + lane);
+    LaneContext c{&evaluator, lane, &out.global[lane], &history_u[lane], &history_value[lane]};
     bool stopped = false;
-    try {
-      c.limit = 1;
-      call(c, base_u);  // the base point first: the reference value
-      out.global.result = "BASE";
-    } catch (const nlopt::forced_stop&) {
-      stopped = true;
+    if (lane == 0) {
+      try {
+        c.limit = 1;
+        call(c, base_u);  // the base point first: the reference value
+        out.global[0].result = "BASE";
+      } catch (const nlopt::forced_stop&) {
+        stopped = true;
+      }
     }
-    if (!stopped && s.global != "none" && first.global > 1) {
-      optimize(s.global, base_u, first.global - 1, s.tolerance, c, stopped);
+    const int share = rest / static_cast<int>(global_lanes) +
+                      (static_cast<int>(lane) < rest % static_cast<int>(global_lanes) ? 1 : 0);
+    if (!stopped && s.global != "none" && share > 0) {
+      optimize(s.global, base_u, share, s.tolerance, c, stopped);
     }
     if (stopped) mark_stopped();
     evaluator.lane_done(lane);
   });
   if (out.stopped || s.local == "none" || s.starts <= 0) return out;
 
+  std::vector<std::vector<double>> all_u;
+  std::vector<double> all_value;
+  for (std::size_t lane = 0; lane < global_lanes; ++lane) {  // lane order: deterministic
+    all_u.insert(all_u.end(), history_u[lane].begin(), history_u[lane].end());
+    all_value.insert(all_value.end(), history_value[lane].begin(), history_value[lane].end());
+  }
   const std::vector<std::size_t> picks =
-      distinct_best(history_u, history_value, static_cast<std::size_t>(s.starts), kStartSeparation);
+      distinct_best(all_u, all_value, static_cast<std::size_t>(s.starts), kStartSeparation);
   const Budget b = budget(s, picks.size());
   if (b.local_each <= 0) return out;
   out.local.resize(picks.size());
   for (std::size_t i = 0; i < picks.size(); ++i) {
     out.local[i].algorithm = s.local;
-    out.local[i].start = history_u[picks[i]];
+    out.local[i].start = all_u[picks[i]];
   }
   lanes(picks.size(), [&](std::size_t lane) {
-    nlopt::srand(s.seed + 1 + lane);
+    nlopt::srand(s.seed + 1000 + lane);
     LaneContext c{&evaluator, lane, &out.local[lane]};
     bool stopped = false;
     optimize(s.local, out.local[lane].start, b.local_each, s.tolerance, c, stopped);

@@ -46,7 +46,8 @@ struct LaneSummary {
 };
 
 struct SearchSummary {
-  LaneSummary global;  // lane 0 of the global stage (the base point first)
+  // The global stage's lanes (lane 0 asks the base point first).
+  std::vector<LaneSummary> global;
   std::vector<LaneSummary> local;
   bool stopped = false;  // a forced stop (interrupt or failure)
 };

@@ -304,6 +304,7 @@ TuneExperiment load_tune(const std::string& path) {
         settings.global_evaluations);
   count("local_evaluations", s.has_local_evaluations(), s.local_evaluations(), 1, kMaxBudget,
         settings.local_evaluations);
+  count("global_lanes", s.has_global_lanes(), s.global_lanes(), 1, 64, settings.global_lanes);
   if (s.has_seed()) settings.seed = s.seed();
   if (s.has_tolerance()) {
     if (!std::isfinite(s.tolerance()) || s.tolerance() <= 0 || s.tolerance() >= 1) {

@@ -68,9 +68,9 @@ cat >"$TMP/slow.pbtxt" <<'EOF2'
 name: "slow"
 controllers: "direct" controllers: "backstepping" controllers: "tuning"
 tune {
-  param { path: "simulation.duration_s" from: 16 to: 32 }
+  param { path: "simulation.duration_s" from: 8 to: 16 }
   param { path: "backstepping.lambda" from: 0.5 to: 2 controllers: "tuning" }
-  objective { term { metric: "duration_s" target: 24 }
+  objective { term { metric: "duration_s" target: 12 }
               term { metric: "control_tv_n" controller: "tuning" weight: 1 } }
   search { global_evaluations: 40 local_evaluations: 20 starts: 2 seed: 5 }
 }

@@ -270,8 +270,9 @@ TEST(TuneSearch, FindsTheMinimumOfABowl) {
       const SearchSummary out = run_search(s, {0.5, 0.5}, f, kSequential);
       EXPECT_FALSE(out.stopped);
       ASSERT_EQ(out.local.size(), 2u) << global << " " << local;
-      double best = out.global.best_value;
-      std::vector<double> at = out.global.best;
+      ASSERT_EQ(out.global.size(), 1u);
+      double best = out.global[0].best_value;
+      std::vector<double> at = out.global[0].best;
       for (const LaneSummary& l : out.local) {
         if (l.best_value < best) {
           best = l.best_value;
@@ -302,9 +303,26 @@ TEST(TuneSearch, SameSeedSameCallsAndBudgetCap) {
   s.max_evaluations = 55;
   Analytic d(bowl);
   const SearchSummary out = run_search(s, {0.5, 0.5}, d, kSequential);
-  EXPECT_EQ(out.global.evaluations, 40);
+  EXPECT_EQ(out.global[0].evaluations, 40);
   EXPECT_LE(d.calls.size(), 55u);
   EXPECT_EQ(budget(s, 3).local_each, 5);
+}
+
+TEST(TuneSearch, GlobalLanesShareTheBudget) {
+  SearchSettings s;
+  s.global_evaluations = 41;
+  s.global_lanes = 3;
+  s.local = "none";
+  Analytic f(bowl);
+  const SearchSummary out = run_search(s, {0.5, 0.5}, f, kSequential);
+  ASSERT_EQ(out.global.size(), 3u);
+  EXPECT_EQ(out.global[0].evaluations, 1 + 14);  // the base point, then 40 / 3 rounded up
+  EXPECT_EQ(out.global[1].evaluations, 13);
+  EXPECT_EQ(out.global[2].evaluations, 13);
+  EXPECT_EQ(f.calls.size(), 41u);
+  // Each lane starts at the base (x0), then draws points from its own seed.
+  EXPECT_NE(f.calls[16].second, f.calls[29].second);
+  EXPECT_EQ(f.calls[15].first, 1u);
 }
 
 TEST(TuneSearch, AForcedStopEndsEveryLane) {
@@ -320,8 +338,8 @@ TEST(TuneSearch, AForcedStopEndsEveryLane) {
   const SearchSummary out = run_search(s, {0.5, 0.5}, f, kSequential);
   EXPECT_TRUE(out.stopped);
   EXPECT_TRUE(out.local.empty());
-  EXPECT_EQ(out.global.evaluations, 9);
-  EXPECT_EQ(out.global.result, "FORCED_STOP");
+  EXPECT_EQ(out.global[0].evaluations, 9);
+  EXPECT_EQ(out.global[0].result, "FORCED_STOP");
 }
 
 }  // namespace
