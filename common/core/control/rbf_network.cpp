@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace ffteleop {
 
@@ -165,21 +166,13 @@ RbfFeatures RbfLattice::make_features() const {
 
 namespace {
 
-// The normalized 1-D basis of one input at u (position in spacings from the
-// first centre), and optionally its derivative in q (slope = 2/σ). N > 0 fixes
-// the count at compile time (the reference lattice's 7 and 3); N = 0 reads n.
-template <int N>
-inline __attribute__((always_inline)) void axis_basis(int runtime_n, double u, double slope,
-                                                      double* value, double* derivative) {
+// e_j = g_j / g_j* from the nearest centre outwards; returns Σ e_j (in this
+// order). Nearest > 0 fixes the nearest centre at compile time (NEAREST ≥ 0).
+template <int N, int Nearest = -1>
+inline __attribute__((always_inline)) double unnormalized_basis(int runtime_n, int runtime_nearest,
+                                                                double up, double* value) {
   const int n = N > 0 ? N : runtime_n;
-  // Relative to the nearest centre j*, so far outside the lattice the basis
-  // saturates at the edge instead of underflowing to 0/0: e_j = g_j / g_j*.
-  const double clamped = std::clamp(u, 0.0, double(n - 1));
-  const int nearest = static_cast<int>(clamped + 0.5);
-  const double d = u - nearest;
-  // e_{j+1}/e_j = exp(2(u − j) − 1): one exponential each way, then × e^{−2} per step.
-  // The two starting ratios multiply to e^{−2}: one exponential serves both.
-  const double up = std::exp(2.0 * d - 1.0);
+  const int nearest = Nearest >= 0 ? Nearest : runtime_nearest;
   value[nearest] = 1.0;
   double sum = 1.0;
   if (nearest + 1 < n) {
@@ -195,6 +188,40 @@ inline __attribute__((always_inline)) void axis_basis(int runtime_n, double u, d
       value[j] = value[j + 1] * ratio;
       sum += value[j];
     }
+  }
+  return sum;
+}
+
+// The same with N known: one unrolled body per nearest centre.
+template <int N, int... J>
+inline __attribute__((always_inline)) double unnormalized_basis_fixed(
+    int nearest, double up, double* value, std::integer_sequence<int, J...>) {
+  double sum = 0.0;
+  static_cast<void>(
+      ((nearest == J && (sum = unnormalized_basis<N, J>(N, J, up, value), true)) || ...));
+  return sum;
+}
+
+// The normalized 1-D basis of one input at u (position in spacings from the
+// first centre), and optionally its derivative in q (slope = 2/σ). N > 0 fixes
+// the count at compile time (the reference lattice's 7 and 3); N = 0 reads n.
+template <int N>
+inline __attribute__((always_inline)) void axis_basis(int runtime_n, double u, double slope,
+                                                      double* value, double* derivative) {
+  const int n = N > 0 ? N : runtime_n;
+  // Relative to the nearest centre j*, so far outside the lattice the basis
+  // saturates at the edge instead of underflowing to 0/0: e_j = g_j / g_j*.
+  const double clamped = std::clamp(u, 0.0, double(n - 1));
+  const int nearest = static_cast<int>(clamped + 0.5);
+  const double d = u - nearest;
+  // e_{j+1}/e_j = exp(2(u − j) − 1): one exponential each way, then × e^{−2} per step.
+  // The two starting ratios multiply to e^{−2}: one exponential serves both.
+  const double up = std::exp(2.0 * d - 1.0);
+  double sum;
+  if constexpr (N > 0) {
+    sum = unnormalized_basis_fixed<N>(nearest, up, value, std::make_integer_sequence<int, N>{});
+  } else {
+    sum = unnormalized_basis<0>(n, nearest, up, value);
   }
   const double inv_sum = 1.0 / sum;
   double mean_index = 0.0;
