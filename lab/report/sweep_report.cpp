@@ -21,6 +21,7 @@ namespace {
 
 constexpr const char* kRunFile = "sweep.pbtxt";
 constexpr const char* kExperimentCopy = "experiment.pbtxt";
+constexpr const char* kShardManifest = "shard.json";  // lab/sweep/sweep_merge.hpp
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -90,7 +91,8 @@ config::SweepRun read_run_file(const std::string& dir) {
 
 bool is_sweep_dir(const std::string& dir) {
   std::error_code ec;
-  return fs::is_directory(dir, ec) && fs::exists(fs::path(dir) / kRunFile, ec);
+  return fs::is_directory(dir, ec) && (fs::exists(fs::path(dir) / kRunFile, ec) ||
+                                       fs::exists(fs::path(dir) / kShardManifest, ec));
 }
 
 SweepReport write_sweep_report(const SweepReportInput& input) {
@@ -171,6 +173,12 @@ SweepReport write_sweep_report(const SweepReportInput& input) {
 }
 
 SweepReport rewrite_sweep_report(const std::string& dir, bool plot) {
+  std::error_code ec;
+  if (fs::exists(fs::path(dir) / kShardManifest, ec)) {
+    // Its figures would show a part of each line (docs/cluster.md §2).
+    throw ConfigError(dir + ": a shard of a sweep: its report is the merge's (`ffteleop sweep " +
+                      "--merge OUT DIR...` of all its shards)");
+  }
   const config::SweepRun run = read_run_file(dir);
   Experiment experiment = load_experiment((fs::path(dir) / kExperimentCopy).string());
   if (run.has_name()) experiment.name = run.name();  // the copy's file name is not the original's

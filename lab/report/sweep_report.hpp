@@ -30,10 +30,11 @@ struct SweepReport {
 SweepReport write_sweep_report(const SweepReportInput& input);
 
 // `ffteleop report DIR` of a sweep folder: rereads DIR/experiment.pbtxt and
-// DIR/sweep.pbtxt; throws ConfigError if they are missing or bad.
+// DIR/sweep.pbtxt; throws ConfigError if they are missing or bad, or if DIR
+// is a shard's (its report is the merge's, docs/cluster.md).
 SweepReport rewrite_sweep_report(const std::string& dir, bool plot);
 
-// DIR holds a sweep's results (DIR/sweep.pbtxt exists).
+// DIR holds a sweep's results (DIR/sweep.pbtxt or a shard's DIR/shard.json exists).
 bool is_sweep_dir(const std::string& dir);
 
 }  // namespace ffteleop

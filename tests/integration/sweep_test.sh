@@ -221,6 +221,9 @@ done
 check "a shard writes its manifest and no report" \
   sh -c "grep -q '\"shards\": 2' '$TMP/sh1/shard.json' && [ ! -e '$TMP/sh1/report.md' ] && [ ! -e '$TMP/sh1/figures' ]"
 check "shard 1/2 ran 5 of 9 points" grep -q "shard 1/2: 5 of 9 points" "$TMP/sh1.err"
+"$FF" report "$TMP/sh1" >/dev/null 2>"$TMP/sh1.report.err"
+check "ffteleop report of a shard exits 2, pointing to the merge" \
+  sh -c "[ $? -eq 2 ] && grep -q 'a shard of a sweep: its report is the merge' '$TMP/sh1.report.err'"
 "$FF" sweep --merge "$TMP/m" "$TMP/sh2" "$TMP/sh1" >"$TMP/m.out" 2>"$TMP/m.err"
 check "merge exits 0" [ $? -eq 0 ]
 for f in results.csv results.jsonl experiment.pbtxt figures/tables.md; do
