@@ -50,5 +50,5 @@ ff=$bin/ffteleop
 
 set -- "$outroot"/shard-* "$@"
 [ -d "$1" ] || fail "$outroot: no shard-* folders"
-echo "$me: merging $outroot/shard-* -> $out"
+echo "$me: merging $outroot/shard-* -> $out ($ff)"
 exec "$ff" sweep --merge "$out" "$@"

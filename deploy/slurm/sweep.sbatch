@@ -104,6 +104,6 @@ case ",${FFTELEOP_FAIL_SHARDS:-}," in
     ;;
 esac
 
-echo "$me: job ${SLURM_ARRAY_JOB_ID:-?} task $task on $(hostname): shard $k/$n of $file -> $outroot/shard-$k"
+echo "$me: job ${SLURM_ARRAY_JOB_ID:-?} task $task on $(hostname): shard $k/$n of $file -> $outroot/shard-$k ($ff)"
 mkdir -p "$outroot"
 exec "$ff" sweep "$file" --shard "$k/$n" --out "$outroot/shard-$k" "${extra[@]}" "$@"

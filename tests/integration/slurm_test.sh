@@ -171,8 +171,16 @@ check "4 shard folders with their manifests" \
   sh -c "[ \$(ls '$TMP'/run1/shard-*/shard.json | wc -l) -eq 4 ]"
 check "task 1 ran shard 2/4 on 1 CPU (--jobs 1)" \
   grep -q -- '"command": ".*--shard 2/4 --out .*/run1/shard-2 --jobs 1"' "$TMP/run1/shard-2/shard.json"
-submit "$MERGE" "$TMP/run1"
-check "merge.sbatch exits 0" [ $? -eq 0 ] || tail -n 5 "$TMP"/logs/ffteleop-merge*
+if [ -x "$ROOT/build/bin/ffteleop" ]; then
+  # Without FFTELEOP_BIN: the repository's build/bin, from the script's path.
+  submit --export=ALL,FFTELEOP_BIN= "$MERGE" "$TMP/run1"
+  check "merge.sbatch exits 0" [ $? -eq 0 ] || tail -n 5 "$TMP"/logs/ffteleop-merge*
+  check "... with the repository's build/bin when FFTELEOP_BIN is not set" \
+    grep -q "merge.sbatch: merging .* ($ROOT/build/bin/ffteleop)" "$TMP"/logs/ffteleop-merge*
+else
+  submit "$MERGE" "$TMP/run1"
+  check "merge.sbatch exits 0" [ $? -eq 0 ] || tail -n 5 "$TMP"/logs/ffteleop-merge*
+fi
 check "the merged array equals the single-machine sweep, byte for byte" same_as_single "$TMP/run1/merged"
 
 # 2. A failed task: the merge refuses; the task resubmitted alone mends it.
