@@ -107,6 +107,9 @@ set_tests_properties(sweep PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIM
 # network namespace (root; docs/cluster.md): merged = single sweep, byte for byte.
 add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm_test.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(slurm PROPERTIES LABELS slurm TIMEOUT 180 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# The same scripts' arguments without Slurm (a stand-in ffteleop): shard, N, --jobs, --domain, refusals.
+add_test(NAME slurm_scripts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm_scripts_test.sh)
+set_tests_properties(slurm_scripts PROPERTIES LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77)
 # `ffteleop tune` (docs/tuning.md): the pure model and search, the tune
 # section's located errors, and end to end (known optimum, determinism,
 # resume after SIGINT, bad files).
