@@ -12,6 +12,7 @@
 #include "ffteleop/version.hpp"
 #include "lab/analysis/metrics_json.hpp"
 #include "lab/report/figures.hpp"
+#include "lab/report/html_report.hpp"
 #include "lab/report/report.hpp"
 #include "lab/sweep/progress.hpp"
 
@@ -394,6 +395,9 @@ TuneReport write_tune_report(const TuneReportInput& in) {
         "row format).\n";
   write_file(dir / "report.md", md.str());
   report.path = (dir / "report.md").string();
+  // report.html beside it, like the other reports; with the figure only, so
+  // that --no-plot needs no Python at all.
+  if (in.plot) report.files.push_back(write_html_report(report.path));
   return report;
 }
 

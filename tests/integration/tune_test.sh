@@ -51,6 +51,8 @@ check "report.md has the sensitivity table" grep -q "^### Sensitivity" "$TMP/k1/
 check "convergence.csv: one row per evaluation" sh -c \
   "[ \$((\$(wc -l <'$TMP/k1/convergence.csv') - 1)) -eq $(json "$TMP/k1/tune.json" 'j["evaluations"]') ]"
 [ -z "$PLOT" ] && check "figures/convergence.png" test -s "$TMP/k1/figures/convergence.png"
+[ -z "$PLOT" ] && /usr/bin/python3 -c 'import markdown' 2>/dev/null &&
+  check "report.html" grep -q "<table" "$TMP/k1/report.html"
 
 # 2. The same file and seed give the same answer (another --jobs too).
 "$FF" tune "$TMP/known.pbtxt" --out "$TMP/k2" --jobs 1 --no-plot >/dev/null 2>&1
