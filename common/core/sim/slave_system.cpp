@@ -19,6 +19,42 @@ bool same_command(const ForceCommand& a, const ForceCommand& b) {
          a.force_ddot_nps2 == b.force_ddot_nps2 && a.phase == b.phase;
 }
 
+// RK4's element-wise passes (SlaveSystem::step). Plain loops over arrays
+// that do not overlap, so the compiler vectorizes them; with AVX2 (chosen at
+// run time) four lanes, else SSE2's two: the same operations either way.
+#define FFTELEOP_RK4_CLONES __attribute__((target_clones("avx2", "default")))
+
+FFTELEOP_RK4_CLONES void rk4_probe(int n, const double* __restrict y, double h,
+                                   const double* __restrict k, double* __restrict probe) {
+  for (int i = 0; i < n; ++i) probe[i] = y[i] + h * k[i];
+}
+
+// probe = y + h k2; sum = k1 + 2 k2.
+FFTELEOP_RK4_CLONES void rk4_probe_start_sum(int n, const double* __restrict y, double h,
+                                             const double* __restrict k2, double* __restrict probe,
+                                             const double* __restrict k1, double* __restrict sum) {
+  for (int i = 0; i < n; ++i) {
+    probe[i] = y[i] + h * k2[i];
+    sum[i] = k1[i] + 2.0 * k2[i];
+  }
+}
+
+// probe = y + h k3; sum += 2 k3.
+FFTELEOP_RK4_CLONES void rk4_probe_add_sum(int n, const double* __restrict y, double h,
+                                           const double* __restrict k3, double* __restrict probe,
+                                           double* __restrict sum) {
+  for (int i = 0; i < n; ++i) {
+    probe[i] = y[i] + h * k3[i];
+    sum[i] = sum[i] + 2.0 * k3[i];
+  }
+}
+
+// y += h/6 (sum + k4).
+FFTELEOP_RK4_CLONES void rk4_finish(int n, double* __restrict y, double sixth,
+                                    const double* __restrict sum, const double* __restrict k4) {
+  for (int i = 0; i < n; ++i) y[i] = y[i] + sixth * (sum[i] + k4[i]);
+}
+
 }  // namespace
 
 SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> controller)
@@ -37,7 +73,7 @@ SlaveSystem::SlaveSystem(const Scenario& scenario, std::unique_ptr<Controller> c
   }
   const int n = kControllerOffset + n_controller_;
   state_ = Eigen::VectorXd::Zero(n);
-  ws_.k1 = ws_.k2 = ws_.k3 = ws_.k4 = ws_.probe = Eigen::VectorXd::Zero(n);
+  ws_.k1 = ws_.k2 = ws_.k3 = ws_.k4 = ws_.probe = ws_.k_sum = Eigen::VectorXd::Zero(n);
   ws_.discrete_next = Eigen::VectorXd::Zero(n_discrete_);
   ws_.controller = controller_->make_workspace();
   reset();
@@ -156,13 +192,18 @@ void SlaveSystem::step(const ForceCommand& command, double dt_s) {
   if (!ws_.k1_valid || !same_command(command, ws_.k1_command)) {
     derivative(state_, command, held_force, ws_.k1);
   }
-  ws_.probe = state_ + 0.5 * dt_s * ws_.k1;
+  // y + h/6 (k1 + 2 k2 + 2 k3 + k4), the sum taken left to right as the
+  // stages come (the same operations in the same order as the one-line form).
+  const int n = static_cast<int>(state_.size());
+  const double half = 0.5 * dt_s;
+  rk4_probe(n, state_.data(), half, ws_.k1.data(), ws_.probe.data());
   derivative(ws_.probe, command, held_force, ws_.k2);
-  ws_.probe = state_ + 0.5 * dt_s * ws_.k2;
+  rk4_probe_start_sum(n, state_.data(), half, ws_.k2.data(), ws_.probe.data(), ws_.k1.data(),
+                      ws_.k_sum.data());
   derivative(ws_.probe, command, held_force, ws_.k3);
-  ws_.probe = state_ + dt_s * ws_.k3;
+  rk4_probe_add_sum(n, state_.data(), dt_s, ws_.k3.data(), ws_.probe.data(), ws_.k_sum.data());
   derivative(ws_.probe, command, held_force, ws_.k4);
-  state_ += dt_s / 6.0 * (ws_.k1 + 2.0 * ws_.k2 + 2.0 * ws_.k3 + ws_.k4);
+  rk4_finish(n, state_.data(), dt_s / 6.0, ws_.k_sum.data(), ws_.k4.data());
   if (n_discrete_ > 0) state_.tail(n_discrete_) = ws_.discrete_next;
   if (n_controller_ > 0) controller_->project(state_.tail(n_controller_));
   if (held_) applied_force_n_ = held;

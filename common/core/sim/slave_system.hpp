@@ -44,6 +44,7 @@ inline constexpr int kMaxDiagnostics = 16;
 // once at construction.
 struct SlaveWorkspace {
   Eigen::VectorXd k1, k2, k3, k4, probe;  // RK4 stages
+  Eigen::VectorXd k_sum;                  // k1 + 2 k2 + 2 k3, as the stages come
   Eigen::VectorXd discrete_next;          // a discrete controller's next state
   std::array<double, kMaxDiagnostics> diagnostics{};
   std::unique_ptr<ControllerWorkspace> controller;
