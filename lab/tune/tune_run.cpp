@@ -67,7 +67,7 @@ tune::LaneRunner TuneRunner::lane_runner() {
         });
         if (active_ == 0) break;
         if (ready) {
-          for (const auto& [lane, u] : requests_) round.push_back({lane, u});
+          for (const auto& [lane, u] : requests_) round.push_back({lane, u, std::nullopt});
           requests_.clear();
         }
       }
@@ -116,7 +116,8 @@ bool TuneRunner::run_round(const std::vector<Request>& requests, std::vector<Tun
     TuneTrial& trial = out[r];
     trial.stage = stage_;
     trial.lane = requests[r].lane;
-    trial.values = tune::to_values(params, requests[r].u);
+    trial.values =
+        requests[r].values ? *requests[r].values : tune::to_values(params, requests[r].u);
     trial.units = tune::to_units(params, trial.values);
     try {
       for (const std::string& c : t.spec.controllers) {
@@ -183,14 +184,11 @@ std::optional<std::vector<TuneTrial>> TuneRunner::evaluate_values(
     const std::vector<std::vector<double>>& values) {
   std::vector<Request> requests;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    requests.push_back({i, tune::to_units(tune_->spec.params, values[i])});
+    requests.push_back({i, tune::to_units(tune_->spec.params, values[i]), values[i]});
   }
   std::vector<TuneTrial> out;
   if (!run_round(requests, out)) return std::nullopt;
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i].number = i;
-    out[i].values = values[i];  // exactly the asked values (no round trip through [0, 1])
-  }
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].number = i;
   return out;
 }
 

@@ -73,6 +73,7 @@ class TuneRunner : public tune::TrialEvaluator {
   struct Request {
     std::size_t lane;
     std::vector<double> u;
+    std::optional<std::vector<double>> values;  // given: used as they are (not mapped from u)
   };
   // Evaluates one round; false if interrupted.
   bool run_round(const std::vector<Request>& requests, std::vector<TuneTrial>& out);
