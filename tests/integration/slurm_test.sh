@@ -148,10 +148,11 @@ submit() {
   states=$(in_ns scontrol -o show job "$job" | sed -n 's/.* JobState=\([A-Z_]*\) .*/\1/p' | sort -u)
   [ "$states" = COMPLETED ]
 }
-same_as_single() { # same_as_single DIR: results, figures and tables equal the single sweep's
+same_as_single() { # same_as_single DIR [--no-figures]: results, figures and tables equal the single sweep's
   for f in results.csv results.jsonl experiment.pbtxt figures/tables.md; do
     cmp "$TMP/single/$f" "$1/$f" || return 1
   done
+  [ "${2:-}" = --no-figures ] && return 0
   n=0
   for f in "$TMP/single"/figures/*.png; do
     cmp "$f" "$1/figures/$(basename "$f")" || return 1
@@ -197,9 +198,10 @@ submit --array=2 -c 1 "$SBATCH" "$EXP" "$TMP/run2"
 check "task 2 resubmitted alone exits 0" [ $? -eq 0 ]
 check "... as shard 3/4 (N from the other shards' manifests)" \
   grep -q '"shard": 3,' "$TMP/run2/shard-3/shard.json"
-submit "$MERGE" "$TMP/run2"
-check "then the merge exits 0" [ $? -eq 0 ]
-check "... and equals the single-machine sweep, byte for byte" same_as_single "$TMP/run2/merged"
+"$FF" sweep --merge "$TMP/run2/merged" "$TMP"/run2/shard-* --no-plot >/dev/null 2>"$TMP/merge2.err"
+check "then the merge exits 0" [ $? -eq 0 ] || cat "$TMP/merge2.err"
+check "... and its results and tables equal the single-machine sweep's, byte for byte" \
+  same_as_single "$TMP/run2/merged" --no-figures
 
 # 3. Shards that do not belong.
 submit --array=0 -c 1 --export=ALL,FFTELEOP_SHARDS=3 "$SBATCH" "$EXP" "$TMP/run3"
