@@ -86,8 +86,8 @@ int run_tune_command(int argc, char** argv) {
       "out", po::value(&out_dir), "output directory (default out/tunes/<experiment name>)")(
       "jobs,j", po::value(&jobs)->default_value(jobs), "runs in parallel")(
       "restart", po::bool_switch(&restart), "discard the runs already stored in OUT")(
-      "no-plot", "skip the figure")("seed", po::value<std::uint64_t>(),
-                                    "override the file's search seed")(
+      "no-plot", "skip the figure and report.html")("seed", po::value<std::uint64_t>(),
+                                                    "override the file's search seed")(
       "max-evaluations", po::value<int>(),
       "cap the search's evaluations in all (global stage first; the local searches share "
       "the rest); the sensitivity points come on top")(

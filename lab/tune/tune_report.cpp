@@ -326,7 +326,9 @@ TuneReport write_tune_report(const TuneReportInput& in) {
                : "")
        << "; run with `ffteleop sim --controller NAME --config FILE`.\n\n";
     std::vector<LabeledMetrics> rows;
-    for (const tune::RunResult& r : b.runs) rows.push_back({r.controller, "best", r.metrics});
+    for (std::size_t i = 0; i < b.runs.size(); ++i) {
+      rows.push_back({b.runs[i].controller, i < b.keys.size() ? b.keys[i] : "", b.runs[i].metrics});
+    }
     md << "### Metrics at the best\n\n" << metrics_rows_markdown(rows) << "\n";
     if (has_roles(t) && !trials.empty()) {
       ConfigurationResult base_config, best_config;
