@@ -75,9 +75,11 @@ bool in_shard(std::size_t index, ShardSpec shard) { return index % shard.n == sh
 
 std::vector<const SweepPoint*> shard_points(const std::vector<SweepPoint>& points,
                                             ShardSpec shard) {
+  // points[i].index == i (expand_points' order): every N-th from K - 1.
   std::vector<const SweepPoint*> mine;
-  for (const SweepPoint& p : points) {
-    if (in_shard(p.index, shard)) mine.push_back(&p);
+  mine.reserve(points.size() / shard.n + 1);
+  for (std::size_t i = shard.k - 1; i < points.size(); i += shard.n) {
+    if (in_shard(points[i].index, shard)) mine.push_back(&points[i]);
   }
   return mine;
 }
@@ -246,15 +248,22 @@ void check_shard_rows(const ShardFolder& shard, const std::vector<SweepPoint>& p
                      " points that are not the experiment's share " + shard_text(spec) + " (" +
                      std::to_string(mine.size()) + " points)");
   }
-  std::map<std::string, const SweepPoint*> by_key;
-  for (const SweepPoint& p : points) by_key.emplace(p.key, &p);
   std::set<std::size_t> seen;
   for (const StoredRowId& row : rows) {
-    const auto it = by_key.find(row.key);
-    if (it == by_key.end()) {
+    // A row's index names its point; the key must be that point's (a search
+    // over all keys only to word the error).
+    const SweepPoint* at = row.index < points.size() && points[row.index].key == row.key
+                               ? &points[row.index]
+                               : nullptr;
+    if (at == nullptr) {
+      for (const SweepPoint& p : points) {
+        if (p.key == row.key) at = &p;
+      }
+    }
+    if (at == nullptr) {
       throw MergeError(shard.dir + ": a row of '" + row.key + "', no point of the experiment");
     }
-    const SweepPoint& p = *it->second;
+    const SweepPoint& p = *at;
     if (row.index != p.index) {
       throw MergeError(shard.dir + ": the row of " + p.key + " has index " +
                        std::to_string(row.index) + ", the experiment's is " +

@@ -31,6 +31,7 @@ std::string shard_text(ShardSpec shard);  // "K/N"
 // index % N == K - 1. Every point is in exactly one shard; adjacent points
 // (the controllers of one axis combination) go to different shards.
 bool in_shard(std::size_t index, ShardSpec shard);
+// Shard K's points of an experiment's `points` (in order: points[i].index == i).
 std::vector<const SweepPoint*> shard_points(const std::vector<SweepPoint>& points, ShardSpec shard);
 
 // 16 hex digits over the points' indices, keys and digests in order (FNV-1a,
