@@ -97,20 +97,19 @@ void scaled_phi_minus_kernel(const Dims& d, const RbfFeatures& f, double gain, d
   }
 }
 
-// The reference lattice's update shape in pairs: rows (i0, i1) of three
-// weights, two rows (six weights) in three pairs; each lane computes
-// (gain·a_i0·b_i1)·c_i2 − decay·w_i as the scalar kernel does.
-Pair load_pair(const double* p) {
-  Pair v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-void store_pair(double* p, Pair v) { __builtin_memcpy(p, &v, sizeof v); }
+// The reference lattice's update shape, (gain·a_i0·b_i1)·c_i2 − decay·w_i as
+// the scalar kernel computes it, with rows (i0, i1) of three weights packed
+// in lanes.
+using Quad = double __attribute__((vector_size(32)));
 
-void scaled_phi_minus_reference(const RbfFeatures& f, double gain, double decay,
-                                const double* __restrict w, double* __restrict out) {
+// Four rows (twelve weights) in three quads; AVX2 where the machine has it
+// (chosen at run time, no FMA), else two SSE2 pairs per quad: the same
+// operations per lane either way.
+__attribute__((target_clones("avx2", "default"))) void scaled_phi_minus_reference(
+    const RbfFeatures& f, double gain, double decay, const double* __restrict w,
+    double* __restrict out) {
   constexpr int kRows = ReferenceDims::n0 * ReferenceDims::n1;
-  static_assert(ReferenceDims::n2 == 3 && kRows % 2 == 1);
+  static_assert(ReferenceDims::n2 == 3 && kRows % 4 == 1);
   const double* a = f.axis_value[0].data();
   const double* b = f.axis_value[1].data();
   const double* c = f.axis_value[2].data();
@@ -119,20 +118,26 @@ void scaled_phi_minus_reference(const RbfFeatures& f, double gain, double decay,
     const double ga = gain * a[i0];
     for (int i1 = 0; i1 < ReferenceDims::n1; ++i1) gab[i0 * ReferenceDims::n1 + i1] = ga * b[i1];
   }
-  const Pair c01 = {c[0], c[1]}, c20 = {c[2], c[0]}, c12 = {c[1], c[2]};
-  const Pair d = {decay, decay};
+  const Quad c0 = {c[0], c[1], c[2], c[0]}, c1 = {c[1], c[2], c[0], c[1]},
+             c2 = {c[2], c[0], c[1], c[2]};
+  const Quad d = {decay, decay, decay, decay};
   int r = 0;
-  for (; r + 1 < kRows; r += 2) {
+  for (; r + 3 < kRows; r += 4) {
     const double* wr = w + 3 * r;
     double* o = out + 3 * r;
-    const Pair g0 = {gab[r], gab[r]}, g1 = {gab[r], gab[r + 1]}, g2 = {gab[r + 1], gab[r + 1]};
-    store_pair(o, g0 * c01 - d * load_pair(wr));
-    store_pair(o + 2, g1 * c20 - d * load_pair(wr + 2));
-    store_pair(o + 4, g2 * c12 - d * load_pair(wr + 4));
+    const double* g = gab + r;
+    const Quad g0 = {g[0], g[0], g[0], g[1]}, g1 = {g[1], g[1], g[2], g[2]},
+               g2 = {g[2], g[3], g[3], g[3]};
+    Quad w0, w1, w2;
+    __builtin_memcpy(&w0, wr, sizeof w0);
+    __builtin_memcpy(&w1, wr + 4, sizeof w1);
+    __builtin_memcpy(&w2, wr + 8, sizeof w2);
+    const Quad o0 = g0 * c0 - d * w0, o1 = g1 * c1 - d * w1, o2 = g2 * c2 - d * w2;
+    __builtin_memcpy(o, &o0, sizeof o0);
+    __builtin_memcpy(o + 4, &o1, sizeof o1);
+    __builtin_memcpy(o + 8, &o2, sizeof o2);
   }
-  const Pair g0 = {gab[r], gab[r]};
-  store_pair(out + 3 * r, g0 * c01 - d * load_pair(w + 3 * r));
-  out[3 * r + 2] = gab[r] * c[2] - decay * w[3 * r + 2];
+  for (int k = 0; k < 3; ++k) out[3 * r + k] = gab[r] * c[k] - decay * w[3 * r + k];
 }
 
 }  // namespace
