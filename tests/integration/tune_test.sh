@@ -79,6 +79,9 @@ tune {
 EOF2
 "$FF" tune "$TMP/slow.pbtxt" --out "$TMP/ref" --no-plot >/dev/null 2>&1
 check "slow: exit 0" [ $? -eq 0 ]
+check "slow: each run stored once (repeats answered from the cache)" sh -c \
+  "[ $(json "$TMP/ref/tune.json" 'j["runs"]') -eq \$((\$(wc -l <'$TMP/ref/results.csv') - 1)) ] &&
+   [ $(json "$TMP/ref/tune.json" 'j["repeats"]') -gt 0 ]"
 check "slow: one best file per controller (a parameter applies to tuning only)" \
   test -s "$TMP/ref/best-tuning.pbtxt" -a -s "$TMP/ref/best-direct.pbtxt" -a ! -e "$TMP/ref/best.pbtxt"
 "$FF" tune "$TMP/slow.pbtxt" --out "$TMP/int" --no-plot >/dev/null 2>"$TMP/int.err" &
