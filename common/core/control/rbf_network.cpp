@@ -140,6 +140,73 @@ __attribute__((target_clones("avx2", "default"))) void scaled_phi_minus_referenc
   for (int k = 0; k < 3; ++k) out[3 * r + k] = gab[r] * c[k] - decay * w[3 * r + k];
 }
 
+// The reference lattice's contraction, two values of i0 side by side:
+// lanes (cw, dcw) of i0 and of i0 + 1, each summed over (i1, i2) as
+// contract_kernel does; the four totals then take the i0 terms in order.
+__attribute__((target_clones("avx2", "default"))) RbfContraction contract_reference(
+    const RbfFeatures& f, const double* w) {
+  constexpr int n0 = ReferenceDims::n0, n1 = ReferenceDims::n1, n2 = ReferenceDims::n2;
+  constexpr int block = n1 * n2;
+  const double* a = f.axis_value[0].data();
+  const double* b = f.axis_value[1].data();
+  const double* c = f.axis_value[2].data();
+  const double* da = f.axis_derivative[0].data();
+  const double* db = f.axis_derivative[1].data();
+  const double* dc = f.axis_derivative[2].data();
+  Pair value_g0 = {0.0, 0.0};  // φ·w, ∂φ/∂q0·w
+  Pair g1_g2 = {0.0, 0.0};     // ∂φ/∂q1·w, ∂φ/∂q2·w
+  int i0 = 0;
+  for (; i0 + 1 < n0; i0 += 2) {
+    const double* w0 = w + i0 * block;
+    const double* w1 = w0 + block;
+    Quad bc_bdc = {0.0, 0.0, 0.0, 0.0};  // (b c, b dc) of i0, of i0 + 1
+    Quad db_c = {0.0, 0.0, 0.0, 0.0};    // (db c, ·) of i0, of i0 + 1
+    for (int i1 = 0; i1 < n1; ++i1) {
+      Quad cw_dcw = {0.0, 0.0, 0.0, 0.0};
+      for (int i2 = 0; i2 < n2; ++i2) {
+        const double u = w0[i1 * n2 + i2], v = w1[i1 * n2 + i2];
+        const Quad c_dc = {c[i2], dc[i2], c[i2], dc[i2]};
+        const Quad wi = {u, u, v, v};
+        cw_dcw += c_dc * wi;
+      }
+      bc_bdc += b[i1] * cw_dcw;
+      db_c += db[i1] * cw_dcw;
+    }
+    const Quad a_da = {a[i0], da[i0], a[i0 + 1], da[i0 + 1]};
+    const Quad bc = {bc_bdc[0], bc_bdc[0], bc_bdc[2], bc_bdc[2]};
+    const Quad first = a_da * bc;  // a bc, da bc of i0, of i0 + 1
+    const Quad aa = {a[i0], a[i0], a[i0 + 1], a[i0 + 1]};
+    const Quad dbc_bdc = {db_c[0], bc_bdc[1], db_c[2], bc_bdc[3]};
+    const Quad second = aa * dbc_bdc;  // a db_c, a b_dc of i0, of i0 + 1
+    value_g0 += Pair{first[0], first[1]};
+    g1_g2 += Pair{second[0], second[1]};
+    value_g0 += Pair{first[2], first[3]};
+    g1_g2 += Pair{second[2], second[3]};
+  }
+  for (; i0 < n0; ++i0) {
+    Pair bc_bdc = {0.0, 0.0};
+    double db_c = 0.0;
+    for (int i1 = 0; i1 < n1; ++i1) {
+      Pair cw_dcw = {0.0, 0.0};
+      for (int i2 = 0; i2 < n2; ++i2) {
+        const double wi = w[(i0 * n1 + i1) * n2 + i2];
+        const Pair c_dc = {c[i2], dc[i2]};
+        cw_dcw += c_dc * wi;
+      }
+      bc_bdc += b[i1] * cw_dcw;
+      db_c += db[i1] * cw_dcw[0];
+    }
+    const Pair a_da = {a[i0], da[i0]};
+    value_g0 += a_da * bc_bdc[0];
+    const Pair dbc_bdc = {db_c, bc_bdc[1]};
+    g1_g2 += a[i0] * dbc_bdc;
+  }
+  RbfContraction r;
+  r.value = value_g0[0];
+  r.gradient = {value_g0[1], g1_g2[0], g1_g2[1]};
+  return r;
+}
+
 }  // namespace
 
 RbfLattice::RbfLattice(const RbfLatticeParams& params) {
@@ -326,7 +393,7 @@ double RbfLattice::dot(const RbfFeatures& f, const ConstVectorRef& w) const {
 }
 
 RbfContraction RbfLattice::contract(const RbfFeatures& f, const ConstVectorRef& w) const {
-  if (is_reference_lattice()) return contract_kernel(ReferenceDims{}, f, w.data());
+  if (is_reference_lattice()) return contract_reference(f, w.data());
   return contract_kernel(RuntimeDims{counts_[0], counts_[1], counts_[2]}, f, w.data());
 }
 
