@@ -207,6 +207,40 @@ __attribute__((target_clones("avx2", "default"))) RbfContraction contract_refere
   return r;
 }
 
+// The reference lattice's φ·w, four values of i0 side by side (the last
+// quad's fourth lane unused): each lane sums over (i1, i2) as dot_kernel
+// does; the total then takes the i0 terms in order.
+__attribute__((target_clones("avx2", "default"))) double dot_reference(const RbfFeatures& f,
+                                                                       const double* w) {
+  constexpr int n0 = ReferenceDims::n0, n1 = ReferenceDims::n1, n2 = ReferenceDims::n2;
+  constexpr int block = n1 * n2;
+  static_assert(n0 > 4 && n0 <= 8);
+  const double* a = f.axis_value[0].data();
+  const double* b = f.axis_value[1].data();
+  const double* c = f.axis_value[2].data();
+  double sum = 0.0;
+  for (int first = 0; first < n0; first += 4) {
+    const int lanes = std::min(4, n0 - first);
+    auto weight = [&](int lane, int k) {
+      return lane < lanes ? w[(first + lane) * block + k] : 0.0;
+    };
+    Quad bc = {0.0, 0.0, 0.0, 0.0};
+    for (int i1 = 0; i1 < n1; ++i1) {
+      Quad cw = {0.0, 0.0, 0.0, 0.0};
+      for (int i2 = 0; i2 < n2; ++i2) {
+        const int k = i1 * n2 + i2;
+        const Quad wi = {weight(0, k), weight(1, k), weight(2, k), weight(3, k)};
+        cw += c[i2] * wi;
+      }
+      bc += b[i1] * cw;
+    }
+    const Quad av = {a[first], a[first + 1], a[first + 2], lanes > 3 ? a[first + 3] : 0.0};
+    const Quad terms = av * bc;
+    for (int lane = 0; lane < lanes; ++lane) sum += terms[lane];
+  }
+  return sum;
+}
+
 }  // namespace
 
 RbfLattice::RbfLattice(const RbfLatticeParams& params) {
@@ -388,7 +422,7 @@ void RbfLattice::evaluate_values_sharing(const Input& q, RbfFeatures& out, int s
 }
 
 double RbfLattice::dot(const RbfFeatures& f, const ConstVectorRef& w) const {
-  if (is_reference_lattice()) return dot_kernel(ReferenceDims{}, f, w.data());
+  if (is_reference_lattice()) return dot_reference(f, w.data());
   return dot_kernel(RuntimeDims{counts_[0], counts_[1], counts_[2]}, f, w.data());
 }
 
