@@ -84,11 +84,13 @@ check "slow: each run stored once (repeats answered from the cache)" sh -c \
    [ $(json "$TMP/ref/tune.json" 'j["repeats"]') -gt 0 ]"
 check "slow: one best file per controller (a parameter applies to tuning only)" \
   test -s "$TMP/ref/best-tuning.pbtxt" -a -s "$TMP/ref/best-direct.pbtxt" -a ! -e "$TMP/ref/best.pbtxt"
-"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/int" --no-plot >/dev/null 2>"$TMP/int.err" &
+# --jobs 1: slower, so that SIGINT lands mid-run even on a loaded machine
+# (and the resumed run, on all cores, must still give the same result).
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/int" --jobs 1 --no-plot >/dev/null 2>"$TMP/int.err" &
 TUNE_PID=$!
 i=0
 while [ "$i" -lt 400 ]; do
-  rows=$(($(cat "$TMP/int/results.csv" 2>/dev/null | wc -l) - 1))
+  rows=$(($(wc -l 2>/dev/null <"$TMP/int/results.csv" || echo 1) - 1))
   [ "$rows" -ge 30 ] && break
   sleep 0.02
   i=$((i + 1))
