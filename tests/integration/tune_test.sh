@@ -3,8 +3,8 @@
 # analytic finds it (duration_s is the simulated time the parameter sets, so
 # (duration_s - 1.7)^2 is least at 1.7, to the 1 ms step); the same file and
 # seed give byte-identical tune.json, best.pbtxt and convergence.csv, also
-# with another --jobs; a tune interrupted by SIGINT resumes from its stored
-# rows to the uninterrupted result without running any point twice; a
+# with another --jobs; a tune interrupted by SIGINT (or killed) resumes from
+# its stored rows to the uninterrupted result without running any point twice; a
 # complete rerun runs nothing; two objectives give a Pareto front; bad tune
 # files exit 2 with file:line:column and run nothing.
 # Usage: tune_test.sh FFTELEOP
@@ -131,6 +131,29 @@ for f in best-direct.pbtxt best-backstepping.pbtxt best-tuning.pbtxt convergence
 done
 check "resumed: tune.json's best and evaluations equal the uninterrupted run's" sh -c \
   "[ '$(json "$TMP/int/tune.json" '(j["best"], j["evaluations"], j["base"])')' = '$(json "$TMP/ref/tune.json" '(j["best"], j["evaluations"], j["base"])')' ]"
+
+# ... and killed (SIGKILL: no chance to finish): the complete rows are reused.
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/kill" --jobs 1 --no-plot >/dev/null 2>&1 &
+TUNE_PID=$!
+i=0
+while [ "$i" -lt 400 ]; do
+  rows=$(($(wc -l 2>/dev/null <"$TMP/kill/results.csv" || echo 1) - 1))
+  [ "$rows" -ge 30 ] && break
+  sleep 0.02
+  i=$((i + 1))
+done
+kill -KILL "$TUNE_PID"
+wait "$TUNE_PID"
+rc=$?
+TUNE_PID=""
+check "SIGKILL: killed" [ "$rc" -eq 137 ]
+"$FF" tune "$TMP/slow.pbtxt" --out "$TMP/kill" --no-plot >/dev/null 2>&1
+reused=$(json "$TMP/kill/tune.json" 'j["reused"]')
+check "killed, rerun: $reused runs reused, the rest run once" sh -c \
+  "[ $reused -ge 30 ] && [ \$(($(json "$TMP/kill/tune.json" 'j["runs"]') + $reused)) -eq $(json "$TMP/ref/tune.json" 'j["runs"]') ]"
+for f in best-tuning.pbtxt convergence.csv; do
+  check "killed, rerun: $f equals the uninterrupted run's" cmp -s "$TMP/ref/$f" "$TMP/kill/$f"
+done
 
 # 4. Two objectives: the Pareto front of the evaluations.
 cat >"$TMP/two.pbtxt" <<'EOF2'
