@@ -1,5 +1,6 @@
 #include "lab/tune/tune_report.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -250,6 +251,10 @@ TuneReport write_tune_report(const TuneReportInput& in) {
     md << "| `" << p.path << "` | " << short_number(p.from) << " | " << short_number(p.to) << " | "
        << (p.scale == tune::Scale::kLog ? "log" : "linear") << " | " << (p.integer ? "yes" : "no")
        << " | " << (controllers.empty() ? "all" : controllers) << " | " << short_number(p.base)
+       << (p.base < p.from || p.base > p.to
+               ? " (outside: evaluation 0 at " + short_number(std::clamp(p.base, p.from, p.to)) +
+                     ")"
+               : "")
        << " |\n";
   }
   md << "\nObjectives (lower is better):\n\n";
