@@ -1,6 +1,8 @@
 // Google Benchmark: one simulation step, and whole 60 s paper runs.
-// Targets: a tuning-function step ≤ 1 µs; the paper's three runs ≤ 150 ms
-// together; a passivity layer's port work ≤ 5 % of a step (docs/performance.md).
+// Targets (docs/performance.md, 0.9.0): a tuning-function step ≤ 0.8 µs (it
+// was ≤ 1 µs); the paper's three runs ≤ 150 ms together; a passivity layer's
+// port work ≤ 5 % of a step. tests/bench/speed_compare.sh runs two builds'
+// sim_bench side by side, with the sweep and `ffteleop sim` process figures.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
