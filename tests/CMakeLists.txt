@@ -11,6 +11,8 @@ endfunction()
 
 ffteleop_unit_test(scenario_io_test SOURCES unit/scenario_io_test.cpp LIBS ffteleop_scenario_io)
 ffteleop_unit_test(rbf_network_test SOURCES unit/rbf_network_test.cpp LIBS ffteleop_core)
+ffteleop_unit_test(rbf_exactness_test SOURCES unit/rbf_exactness_test.cpp
+  LIBS ffteleop_core ffteleop_scenario_io)
 ffteleop_unit_test(models_test SOURCES unit/models_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(backstepping_test SOURCES unit/backstepping_test.cpp LIBS ffteleop_core)
 ffteleop_unit_test(paper_scenario_test SOURCES unit/paper_scenario_test.cpp LIBS ffteleop_core)
