@@ -41,6 +41,7 @@ add_library(ffteleop_lab
   tune/tune_spec.cpp
   tune/tune_store.cpp
   tune/tune_run.cpp
+  tune/tune_slurm.cpp
   tune/tune_report.cpp
   commands/tune_command.cpp
 )

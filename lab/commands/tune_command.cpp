@@ -8,9 +8,11 @@
 #include "common/edge/rt/realtime.hpp"
 #include "lab/report/report.hpp"
 #include "lab/sweep/progress.hpp"
+#include "lab/sweep/shard.hpp"
 #include "lab/tune/tune_report.hpp"
 #include "lab/tune/tune_run.hpp"
 #include "lab/tune/tune_search.hpp"
+#include "lab/tune/tune_slurm.hpp"
 #include "lab/tune/tune_spec.hpp"
 
 namespace ffteleop {
@@ -67,6 +69,8 @@ int run_tune_command(int argc, char** argv) {
   unsigned jobs = std::max(1U, std::thread::hardware_concurrency());
   bool restart = false, list = false;
   SimulatorOptions simulator_options;
+  bool slurm = false;
+  TuneSlurmSettings slurm_settings;
   po::options_description options(
       "Usage: ffteleop tune EXPERIMENT_FILE [options]\n\n"
       "Searches the scenario parameters of an experiment file's `tune` section\n"
@@ -91,7 +95,19 @@ int run_tune_command(int argc, char** argv) {
       "max-evaluations", po::value<int>(),
       "cap the search's evaluations in all (global stage first; the local searches share "
       "the rest); the sensitivity points come on top")(
-      "list", po::bool_switch(&list), "print the parameter space and the search, and exit");
+      "list", po::bool_switch(&list), "print the parameter space and the search, and exit")(
+      "slurm", po::bool_switch(&slurm),
+      "run each round's new runs as a Slurm array (docs/cluster.md §6): OUT/rounds/R/"
+      "points.pbtxt through `sbatch --array=0-(N-1) --wait` of deploy/slurm/sweep.sbatch, "
+      "one sweep shard per task; the same result as a local tune, byte for byte")(
+      "slurm-tasks", po::value(&slurm_settings.tasks)->default_value(slurm_settings.tasks),
+      "--slurm: array tasks per round, at most (a round of fewer runs gets fewer)")(
+      "slurm-option", po::value(&slurm_settings.options),
+      "--slurm: one more sbatch option, e.g. --slurm-option=-pbatch --slurm-option=-c4 "
+      "(repeatable; each task's sweep takes --jobs from -c)")(
+      "slurm-script", po::value(&slurm_settings.script),
+      "--slurm: the array script (default deploy/slurm/sweep.sbatch of the repository "
+      "this ffteleop was built in)");
   po::options_description hidden;
   hidden.add_options()("experiment", po::value(&file));
   po::options_description all;
@@ -107,6 +123,37 @@ int run_tune_command(int argc, char** argv) {
   po::notify(vm);
   if (file.empty()) throw po::error("no experiment file given (try 'ffteleop tune --help')");
   if (jobs == 0 || jobs > 1024) throw po::error("--jobs must be in [1, 1024]");
+  if (!slurm &&
+      (!vm["slurm-tasks"].defaulted() || vm.count("slurm-option") || vm.count("slurm-script"))) {
+    throw po::error("--slurm-tasks, --slurm-option and --slurm-script go with --slurm");
+  }
+  if (slurm) {
+    if (slurm_settings.tasks < 1 || slurm_settings.tasks > kMaxShards) {
+      throw po::error("--slurm-tasks must be in [1, " + std::to_string(kMaxShards) + "]");
+    }
+    for (const std::string& o : slurm_settings.options) {
+      for (const char* own : {"--array", "-a", "--wait", "-W", "--parsable"}) {
+        if (o == own || o.starts_with(std::string(own) + "=") ||
+            (std::string(own).size() == 2 && o.starts_with(own))) {
+          throw po::error("--slurm-option " + o + ": set by ffteleop tune --slurm");
+        }
+      }
+    }
+    std::error_code ec;
+    slurm_settings.bin = fs::read_symlink("/proc/self/exe", ec).parent_path().string();
+    if (ec) throw std::runtime_error("--slurm: cannot find this ffteleop's folder");
+    if (slurm_settings.script.empty()) {
+      slurm_settings.script = default_sweep_script(slurm_settings.bin);
+      if (slurm_settings.script.empty()) {
+        throw po::error("--slurm: no deploy/slurm/sweep.sbatch beside " + slurm_settings.bin +
+                        "/../..; give --slurm-script PATH");
+      }
+    } else if (!fs::exists(slurm_settings.script, ec)) {
+      throw po::error("--slurm-script " + slurm_settings.script + ": no such file");
+    } else {
+      slurm_settings.script = fs::absolute(slurm_settings.script).string();
+    }
+  }
 
   TuneExperiment t = load_tune(file);
   if (vm.count("seed")) t.spec.search.seed = vm["seed"].as<std::uint64_t>();
@@ -132,11 +179,23 @@ int run_tune_command(int argc, char** argv) {
   std::cerr << "ffteleop tune: " << t.experiment.name << ": " << t.spec.params.size()
             << " parameters x " << t.spec.controllers.size() << " controllers, "
             << store.rows_loaded() << " stored runs; " << t.spec.search.global << " then "
-            << t.spec.search.local << " on " << jobs << " threads -> " << out_dir << std::endl;
+            << t.spec.search.local << " on "
+            << (slurm ? "Slurm (at most " + std::to_string(slurm_settings.tasks) +
+                            " array tasks a round)"
+                      : std::to_string(jobs) + " threads")
+            << " -> " << out_dir << std::endl;
 
   rt::install_stop_signals();
   const double start_s = monotonic_seconds();
   TuneRunner runner(t, store, simulator_options, jobs);
+  if (slurm) {
+    slurm_settings.out_dir = out_dir;
+    slurm_settings.file = file;
+    runner.set_round_runner([&](std::size_t round, const std::vector<const SweepPoint*>& pending,
+                                const std::vector<ExplicitPoint>& points, const auto& sink) {
+      return run_slurm_round(slurm_settings, t, round, pending, points, sink);
+    });
+  }
   std::vector<double> base_values;
   for (const tune::Param& p : t.spec.params) base_values.push_back(p.base);
   const std::vector<double> base_u = tune::to_units(t.spec.params, base_values);

@@ -2,6 +2,7 @@
 
 #include <google/protobuf/text_format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -320,6 +321,45 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
     e.axes.push_back(std::move(axis));
   }
 
+  if (proto.point_size() > 0 && proto.axis_size() > 0) {
+    fail(where.at({{"point", 0}}), "point: a file gives axes or points, not both");
+  }
+  if (static_cast<std::size_t>(proto.point_size()) > max_points) {
+    fail(where.at({{"point", 0}}),
+         "the file would have more than " + std::to_string(max_points) + " points");
+  }
+  for (int i = 0; i < proto.point_size(); ++i) {
+    const config::Point& p = proto.point(i);
+    ExplicitPoint point;
+    point.where = where.at({{"point", i}});
+    point.controller = p.controller();
+    if (std::find(e.controllers.begin(), e.controllers.end(), point.controller) ==
+        e.controllers.end()) {
+      fail(where.at({{"point", i}, {"controller", -1}}),
+           "point controller = \"" + point.controller + "\": not one of the file's controllers");
+    }
+    for (int j = 0; j < p.set_size(); ++j) {
+      const config::PointSet& ps = p.set(j);
+      const std::string at = where.at({{"point", i}, {"set", j}});
+      const auto chain = find_field_path(ps.field());
+      if (chain.empty())
+        fail(at, "point set field = \"" + ps.field() + "\": no such scenario field");
+      const auto type = chain.back()->cpp_type();
+      if (type != pb::FieldDescriptor::CPPTYPE_DOUBLE &&
+          type != pb::FieldDescriptor::CPPTYPE_FLOAT &&
+          type != pb::FieldDescriptor::CPPTYPE_INT32 &&
+          type != pb::FieldDescriptor::CPPTYPE_INT64) {
+        fail(at, "point set field = \"" + ps.field() + "\": not a number field");
+      }
+      for (const auto& [field, value] : point.sets) {
+        if (field == ps.field()) fail(at, "point set field = \"" + ps.field() + "\": given twice");
+      }
+      if (!std::isfinite(ps.value())) fail(at, "point set value: must be finite");
+      point.sets.emplace_back(ps.field(), ps.value());
+    }
+    e.explicit_points.push_back(std::move(point));
+  }
+
   std::set<std::string> used;
   if (proto.has_forward()) {
     e.forward = proto.forward();
@@ -363,6 +403,9 @@ Experiment load_experiment(const std::string& path, std::size_t max_points) {
 void override_passivity_axis(Experiment& e, const std::vector<std::string>& methods,
                              std::size_t max_points) {
   constexpr const char* kField = "passivity.method";
+  if (!e.explicit_points.empty()) {
+    fail("--passivity", "a file of points (`point`) has no axes to add one to");
+  }
   if (methods.empty()) {
     fail("--passivity", "no method given (registered: " + link_layers().joined_names() + ")");
   }
@@ -437,7 +480,72 @@ std::string experiment_text_with_passivity(const std::string& path,
   return text;
 }
 
+namespace {
+
+// The `point` list: each keyed and resolved as ffteleop tune's evaluations
+// are (lab/tune/tune_spec.cpp tune_point), so their digests are the same.
+std::vector<SweepPoint> expand_explicit_points(const Experiment& e) {
+  std::vector<SweepPoint> points;
+  std::set<std::string> keys;
+  for (const ExplicitPoint& x : e.explicit_points) {
+    SweepPoint p;
+    p.index = points.size();
+    p.controller = x.controller;
+    p.scenario = e.scenario;
+    p.key = x.controller;
+    std::vector<std::string> assignments;
+    for (const auto& [field, value] : x.sets) {
+      const std::string text = format_axis_value(value);
+      assignments.push_back(field + "=" + text);
+      p.key += "|" + field + "=" + text;
+    }
+    if (!keys.insert(p.key).second) fail(x.where, "point " + p.key + ": given twice");
+    try {
+      apply_overrides(p.scenario, assignments);
+    } catch (const ConfigError& error) {
+      fail(x.where, "point " + p.key + ": " + strip_source(error.what(), "--set"));
+    }
+    if (e.forward || e.backward) {
+      try {
+        p.link = link_impairments(p.scenario, e.forward, e.backward);
+      } catch (const ConfigError& error) {
+        fail(x.where, "point " + p.key + ": impairments: " + error.what());
+      }
+    }
+    p.digest = point_digest(p.key, p.scenario, p.link, e.divergence_speed_mps);
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+}  // namespace
+
+std::string experiment_text_with_points(const std::string& path, const std::string& name,
+                                        const std::vector<ExplicitPoint>& points) {
+  config::Experiment proto;
+  read_text_format_file(path, proto);
+  proto.clear_tune();
+  proto.clear_axis();
+  proto.clear_point();
+  proto.set_name(name);
+  for (const ExplicitPoint& x : points) {
+    config::Point* p = proto.add_point();
+    p->set_controller(x.controller);
+    for (const auto& [field, value] : x.sets) {
+      config::PointSet* set = p->add_set();
+      set->set_field(field);
+      set->set_value(value);
+    }
+  }
+  pb::TextFormat::Printer printer;
+  printer.SetUseUtf8StringEscaping(true);
+  std::string text;
+  printer.PrintToString(proto, &text);
+  return text;
+}
+
 std::vector<SweepPoint> expand_points(const Experiment& e) {
+  if (!e.explicit_points.empty()) return expand_explicit_points(e);
   std::vector<SweepPoint> points;
   std::vector<std::size_t> at(e.axes.size(), 0);  // odometer over the axes
   for (;;) {

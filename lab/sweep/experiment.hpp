@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/core/control/controller_registry.hpp"
@@ -49,6 +50,14 @@ struct SweepPoint {
   std::string digest;
 };
 
+// A point of the file's `point` list (idl/experiment.proto): its controller
+// and the number fields it sets, in order.
+struct ExplicitPoint {
+  std::string controller;
+  std::vector<std::pair<std::string, double>> sets;  // field path, value
+  std::string where;                                 // "file:line:column", for errors
+};
+
 struct Experiment {
   std::string name;
   std::string path;                      // the file it was read from
@@ -59,6 +68,9 @@ struct Experiment {
   std::optional<std::string> backward;
   std::string forward_where, backward_where;
   std::vector<SweepAxis> axes;
+  // Points one by one (no axes then): expand_points() gives these, in order,
+  // instead of the grid.
+  std::vector<ExplicitPoint> explicit_points;
   double divergence_speed_mps = 0.01;
   // expand_points() of the above, filled in by load_experiment(), which
   // resolves every point to check the file.
@@ -110,6 +122,14 @@ void override_passivity_axis(Experiment& experiment, const std::vector<std::stri
 // that `ffteleop report OUT` sees the same points.
 std::string experiment_text_with_passivity(const std::string& path,
                                            const std::vector<std::string>& methods);
+
+// The experiment file at `path` as a file of explicit points: its `tune`
+// section and axes dropped, `name` set, `points` as its `point` list, in
+// protobuf text format (comments not kept). What `ffteleop tune --slurm`
+// submits for a round (docs/cluster.md §6); its points have the keys and
+// digests of the tune's own evaluations.
+std::string experiment_text_with_points(const std::string& path, const std::string& name,
+                                        const std::vector<ExplicitPoint>& points);
 
 // "{name}" in `text` replaced by the axis values; throws ConfigError (source
 // `where`) for a placeholder that names no axis.

@@ -110,7 +110,9 @@ bool TuneRunner::run_round(const std::vector<Request>& requests, std::vector<Tun
   std::vector<std::vector<SweepPoint>> points(requests.size());
   std::vector<std::string> invalid(requests.size());
   out.assign(requests.size(), TuneTrial{});
+  const std::size_t round = rounds_++;
   std::vector<SweepPoint> pending;
+  std::vector<ExplicitPoint> pending_explicit;  // the same points, for round_runner_
   std::set<std::string> pending_keys;
   for (std::size_t r = 0; r < requests.size(); ++r) {
     TuneTrial& trial = out[r];
@@ -142,6 +144,8 @@ bool TuneRunner::run_round(const std::vector<Request>& requests, std::vector<Tun
       }
       pending_keys.insert(p.key);
       pending.push_back(p);
+      if (round_runner_)
+        pending_explicit.push_back(tune_explicit_point(t, p.controller, trial.values));
     }
   }
   if (rt::stop_requested()) {
@@ -153,13 +157,19 @@ bool TuneRunner::run_round(const std::vector<Request>& requests, std::vector<Tun
     for (const SweepPoint& p : pending) refs.push_back(&p);
     const unsigned jobs = static_cast<unsigned>(std::min<std::size_t>(jobs_, refs.size()));
     const bool complete =
-        run_offline_points(refs, t.experiment.divergence_speed_mps, options_, jobs,
-                           {.on_done =
-                                [&](const SweepPoint& p, const SweepOutcome& o) {
-                                  cache_[p.key] = store_->append(p, o);
-                                  ++runs_;
-                                },
-                            .on_tick = [&] { progress(false); }});
+        round_runner_ ? round_runner_(round, refs, pending_explicit,
+                                      [&](const SweepPoint& p, const std::string& csv,
+                                          const std::string& json) {
+                                        cache_[p.key] = store_->append_row(p, csv, json);
+                                        ++runs_;
+                                      })
+                      : run_offline_points(refs, t.experiment.divergence_speed_mps, options_, jobs,
+                                           {.on_done =
+                                                [&](const SweepPoint& p, const SweepOutcome& o) {
+                                                  cache_[p.key] = store_->append(p, o);
+                                                  ++runs_;
+                                                },
+                                            .on_tick = [&] { progress(false); }});
     if (!complete) {
       interrupted_ = true;
       return false;

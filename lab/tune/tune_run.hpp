@@ -13,6 +13,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -39,6 +40,15 @@ struct TuneTrial {
   std::vector<std::string> keys;      // the points' keys
 };
 
+// Runs a round's new points elsewhere (ffteleop tune --slurm,
+// lab/tune/tune_slurm.hpp): round number (every round counts, also one with
+// nothing new, so a rerun numbers them the same), the points, the same as
+// `point` entries, and where each point's stored row goes. False: interrupted.
+using TuneRoundRunner = std::function<bool(
+    std::size_t round, const std::vector<const SweepPoint*>&, const std::vector<ExplicitPoint>&,
+    const std::function<void(const SweepPoint&, const std::string& csv,
+                             const std::string& json)>&)>;
+
 class TuneRunner : public tune::TrialEvaluator {
  public:
   TuneRunner(const TuneExperiment& tune, TuneStore& store, const SimulatorOptions& options,
@@ -49,6 +59,8 @@ class TuneRunner : public tune::TrialEvaluator {
   // Runs lanes on threads while this thread evaluates their rounds.
   tune::LaneRunner lane_runner();
   void set_stage(TuneStage stage) { stage_ = stage; }
+  // Rounds' new points through `runner` instead of run_offline_points.
+  void set_round_runner(TuneRoundRunner runner) { round_runner_ = std::move(runner); }
 
   // From the calling thread, no lanes running: every vector of values at
   // once (the sensitivity points). nullopt when interrupted.
@@ -83,6 +95,8 @@ class TuneRunner : public tune::TrialEvaluator {
   SimulatorOptions options_;
   unsigned jobs_;
   TuneStage stage_ = TuneStage::kGlobal;
+  TuneRoundRunner round_runner_;
+  std::size_t rounds_ = 0;
 
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -85,6 +85,10 @@ TuneExperiment load_tune(const std::string& path) {
     fail(where.at({{"axis", 0}}),
          "axis: a tune file has no axis (the tune section's params are what varies)");
   }
+  if (proto.point_size() > 0) {
+    fail(where.at({{"point", 0}}),
+         "point: a tune file has no point list (the search makes its points)");
+  }
   t.spec.controllers = e.controllers;
   const auto at = [&](const char* field, int i, const char* sub = nullptr) {
     if (sub == nullptr) return where.at({{"tune", -1}, {field, i}});
@@ -314,6 +318,18 @@ TuneExperiment load_tune(const std::string& path) {
     settings.tolerance = s.tolerance();
   }
   return t;
+}
+
+ExplicitPoint tune_explicit_point(const TuneExperiment& t, const std::string& controller,
+                                  const std::vector<double>& values) {
+  ExplicitPoint x;
+  x.controller = controller;
+  for (std::size_t i = 0; i < t.spec.params.size(); ++i) {
+    if (t.spec.params[i].applies_to(controller)) {
+      x.sets.emplace_back(t.spec.params[i].path, values.at(i));
+    }
+  }
+  return x;
 }
 
 SweepPoint tune_point(const TuneExperiment& t, const std::string& controller,

@@ -30,6 +30,12 @@ TuneExperiment load_tune(const std::string& path);
 SweepPoint tune_point(const TuneExperiment& t, const std::string& controller,
                       const std::vector<double>& values);
 
+// The same point as a `point` entry of a file of points (idl/experiment.proto):
+// the parameters that apply to `controller`, in the file's order. Such a file
+// gives it tune_point()'s key and digest (ffteleop tune --slurm, docs/cluster.md §6).
+ExplicitPoint tune_explicit_point(const TuneExperiment& t, const std::string& controller,
+                                  const std::vector<double>& values);
+
 // "backstepping.g1=2.5, simulation.duration_s=1.7".
 std::string describe_values(const std::vector<tune::Param>& params,
                             const std::vector<double>& values);

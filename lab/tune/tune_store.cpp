@@ -181,8 +181,11 @@ std::optional<SweepOutcome> TuneStore::find(const SweepPoint& point) const {
 }
 
 SweepOutcome TuneStore::append(const SweepPoint& point, const SweepOutcome& outcome) {
-  const std::string csv = table_->csv_row(point, outcome);
-  const std::string json = table_->json_row(point, outcome);
+  return append_row(point, table_->csv_row(point, outcome), table_->json_row(point, outcome));
+}
+
+SweepOutcome TuneStore::append_row(const SweepPoint& point, const std::string& csv,
+                                   const std::string& json) {
   const std::string index = std::to_string(next_order_);
   write_or_throw(jsonl_, "{\"index\": " + index + ", " + json + "\n", jsonl_path());
   write_or_throw(csv_, index + "," + csv + "\n", csv_path());

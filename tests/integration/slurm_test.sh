@@ -14,7 +14,11 @@
 #  3. the merge refuses a shard of another N (one task with FFTELEOP_SHARDS=3)
 #     and a shard of another experiment;
 #  4. --live: two tasks at once, each with its own DDS domains, each row with
-#     the delays of its own point's netem.
+#     the delays of its own point's netem;
+#  5. `ffteleop tune --slurm` (each round of new runs an array of
+#     sweep.sbatch) gives the local tune's files byte for byte; with a task
+#     made to fail it stops naming the round folder and the task, and the
+#     rerun resumes to the same files.
 # Usage: slurm_test.sh BIN_DIR. Needs root (namespace, daemons); exits 77
 # (skipped) without root, Slurm, munge or matplotlib.
 set -u
@@ -251,6 +255,48 @@ sys.exit(0 if ok else 1)
 EOF2
 }
 check "... each row measured its own netem's delay (p50 within 2 ms)" own_delays
+# 5. A tune whose rounds run on the array (ffteleop tune --slurm): the same
+# result as the tune run locally, byte for byte; a failed task stops it naming
+# the round folder and the task; the rerun resumes to the same result.
+cat >"$TMP/tune.pbtxt" <<'EOF2'
+name: "slurm-tune"
+controllers: "direct"
+tune {
+  param { path: "simulation.duration_s" from: 1 to: 3 }
+  objective { term { metric: "duration_s" target: 1.7 } }
+  search { global_evaluations: 8 global_lanes: 4 local: "none" seed: 3 }
+}
+EOF2
+tune_start=$(date +%s)
+"$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-local" --no-plot >/dev/null 2>"$TMP/tune-local.err"
+check "the local tune exits 0" [ $? -eq 0 ] || cat "$TMP/tune-local.err"
+in_ns "$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-slurm" --no-plot --slurm --slurm-tasks 2 \
+  --slurm-option=-c1 --slurm-script "$SBATCH" >/dev/null 2>"$TMP/tune-slurm.err"
+check "tune --slurm exits 0" [ $? -eq 0 ] || tail -n 20 "$TMP/tune-slurm.err"
+rounds=$(ls -d "$TMP"/tune-slurm/rounds/* 2>/dev/null | wc -l)
+check "... its rounds ran as arrays ($rounds rounds, a task of 2 with shard 2/2)" sh -c \
+  "[ $rounds -ge 3 ] && grep -q -- '--shard 2/2 .* --jobs 1' '$TMP'/tune-slurm/rounds/*/shard-2/shard.json"
+for f in tune.json best.pbtxt convergence.csv results.csv results.jsonl; do
+  check "tune --slurm: $f equals the local tune's, byte for byte" \
+    cmp "$TMP/tune-local/$f" "$TMP/tune-slurm/$f"
+done
+in_ns env FFTELEOP_FAIL_SHARDS=2 "$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-fail" --no-plot \
+  --slurm --slurm-tasks 2 --slurm-option=-c1 --slurm-script "$SBATCH" >/dev/null 2>"$TMP/tune-fail.err"
+rc=$?
+check "tune --slurm with a failing task stops (exit $rc)" [ $rc -ne 0 ]
+check "... naming the round folder and the task" \
+  grep -q "^ffteleop tune: round [0-9]* (.*/tune-fail/rounds/[0-9]*): Slurm job [0-9]*.*1 of 2 tasks failed" \
+  "$TMP/tune-fail.err" || cat "$TMP/tune-fail.err"
+check "... task 1, shard 2/2, with its log" grep -q "task 1 (shard 2/2, .*shard-2): .* log .*_1.out" \
+  "$TMP/tune-fail.err"
+in_ns "$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-fail" --no-plot --slurm --slurm-tasks 2 \
+  --slurm-option=-c1 --slurm-script "$SBATCH" >/dev/null 2>"$TMP/tune-resume.err"
+check "the rerun resumes and exits 0" [ $? -eq 0 ] || tail -n 20 "$TMP/tune-resume.err"
+check "... reusing the stored runs" grep -q "evaluations, .* runs in .* ([1-9][0-9]* reused" "$TMP/tune-resume.err"
+for f in best.pbtxt convergence.csv results.csv results.jsonl; do
+  check "resumed tune --slurm: $f equals the local tune's" cmp "$TMP/tune-local/$f" "$TMP/tune-fail/$f"
+done
+echo "slurm test: the tunes took $(($(date +%s) - tune_start)) s"
 echo "slurm test: $(($(date +%s) - start)) s after the cluster was up"
 
 [ $fail -eq 0 ] && echo "all slurm checks passed"
