@@ -98,8 +98,9 @@ int run_tune_command(int argc, char** argv) {
       "list", po::bool_switch(&list), "print the parameter space and the search, and exit")(
       "slurm", po::bool_switch(&slurm),
       "run each round's new runs as a Slurm array (docs/cluster.md §6): OUT/rounds/R/"
-      "points.pbtxt through `sbatch --array=0-(N-1) --wait` of deploy/slurm/sweep.sbatch, "
-      "one sweep shard per task; the same result as a local tune, byte for byte")(
+      "points.pbtxt through `sbatch --array=0-(N-1)` of deploy/slurm/sweep.sbatch (waited "
+      "for with squeue), one sweep shard per task; the same result as a local tune, byte "
+      "for byte; a failed task stops the tune, and the same command resumes it")(
       "slurm-tasks", po::value(&slurm_settings.tasks)->default_value(slurm_settings.tasks),
       "--slurm: array tasks per round, at most (a round of fewer runs gets fewer)")(
       "slurm-option", po::value(&slurm_settings.options),

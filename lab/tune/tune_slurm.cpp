@@ -80,13 +80,19 @@ struct Exit {
   int status = 0;  // the exit status, or 128 + signal
 };
 
-// Runs argv (PATH searched) with `env`, its stdout into `stdout_path`; waits.
+// Runs argv (PATH searched) with `env`, its stdout into `stdout_path` (and
+// its stderr into `stderr_path` unless empty); waits. On SIGINT/SIGTERM it
+// stops the program and says so.
 Exit run_program(std::vector<std::string> argv, std::vector<std::string> env,
-                 const std::string& stdout_path) {
+                 const std::string& stdout_path, const std::string& stderr_path = "") {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!stderr_path.empty()) {
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  }
   std::vector<char*> args = c_strings(argv), envp = c_strings(env);
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), envp.data());
@@ -101,17 +107,53 @@ Exit run_program(std::vector<std::string> argv, std::vector<std::string> env,
       exit.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       break;
     }
-    if (r < 0 && errno != EINTR)
+    if (r < 0 && errno != EINTR) {
       throw std::runtime_error("waitpid: " + std::string(std::strerror(errno)));
+    }
     if (rt::stop_requested() && !signalled) {
-      // sbatch --wait stops waiting; the array runs on (scancel it).
       kill(pid, SIGTERM);
       signalled = true;
     }
-    usleep(50'000);
+    usleep(10'000);
   }
   exit.interrupted = rt::stop_requested();
   return exit;
+}
+
+// Sleeps `seconds`, false as soon as SIGINT/SIGTERM asks to stop.
+bool sleep_unless_stopped(double seconds) {
+  for (double t = 0; t < seconds; t += 0.05) {
+    if (rt::stop_requested()) return false;
+    usleep(50'000);
+  }
+  return !rt::stop_requested();
+}
+
+// Until no task of `job` is in the queue: `squeue -h -j JOB -o %T` after
+// 0.2 s, then 1.5 times as long each time, at most 5 s apart (`sbatch
+// --wait` looks after 2 s, then 8 s, then 32 s). False: interrupted.
+bool wait_for_job(const TuneSlurmSettings& s, const std::string& job, const fs::path& dir) {
+  const std::string out = (dir / "squeue.out").string(), err = (dir / "squeue.err").string();
+  double interval = 0.2;
+  int errors = 0;
+  for (;;) {
+    if (!sleep_unless_stopped(interval)) return false;
+    interval = std::min(5.0, interval * 1.5);
+    const Exit e =
+        run_program({s.squeue, "-h", "-j", job, "-o", "%T"}, environment_with({}), out, err);
+    if (e.interrupted) return false;
+    if (e.status == 0) {
+      errors = 0;
+      if (read_file_or_empty(out).find_first_not_of(" \n") == std::string::npos) return true;
+      continue;
+    }
+    const std::string message = read_file_or_empty(err);
+    // A job long finished is no longer known at all.
+    if (message.find("Invalid job id") != std::string::npos) return true;
+    if (++errors >= 12) {
+      throw std::runtime_error("squeue -j " + job + " failed 12 times in a row: " + message);
+    }
+  }
 }
 
 }  // namespace
@@ -151,10 +193,7 @@ bool run_slurm_round(const TuneSlurmSettings& s, const TuneExperiment& t, std::s
   }
 
   const std::size_t n = std::max<std::size_t>(1, std::min(s.tasks, pending.size()));
-  std::vector<std::string> argv = {s.sbatch,
-                                   "--parsable",
-                                   "--wait",
-                                   "--array=0-" + std::to_string(n - 1),
+  std::vector<std::string> argv = {s.sbatch, "--parsable", "--array=0-" + std::to_string(n - 1),
                                    "--job-name=ffteleop-tune",
                                    "--output=" + (dir / "slurm-%A_%a.out").string()};
   for (const std::string& o : s.options) argv.push_back(o);
@@ -164,17 +203,23 @@ bool run_slurm_round(const TuneSlurmSettings& s, const TuneExperiment& t, std::s
   const std::string sbatch_out = (dir / "sbatch.out").string();
   std::cerr << "ffteleop tune: round " << round << ": " << pending.size() << " runs as " << n
             << " Slurm tasks -> " << dir.string() << std::endl;
-  const Exit exit = run_program(
+  const Exit submitted = run_program(
       argv, environment_with({"FFTELEOP_BIN=" + s.bin, "FFTELEOP_SHARDS=" + std::to_string(n)}),
       sbatch_out);
-  if (exit.interrupted) {
-    std::cerr << "ffteleop tune: round " << round
-              << ": interrupted while waiting for Slurm; the array may still run (scancel it)"
-              << std::endl;
-    return false;
-  }
+  if (submitted.interrupted) return false;
   std::string job = read_file_or_empty(sbatch_out);
   job = job.substr(0, job.find_first_of(";\n"));
+  if (submitted.status != 0 || job.empty() ||
+      job.find_first_not_of("0123456789") != std::string::npos) {
+    throw std::runtime_error("round " + std::to_string(round) + " (" + dir.string() +
+                             "): " + s.sbatch + " exited " + std::to_string(submitted.status) +
+                             " without a job id (its messages are above)");
+  }
+  if (!wait_for_job(s, job, dir)) {
+    std::cerr << "ffteleop tune: round " << round << ": interrupted while Slurm job " << job
+              << " runs (it goes on: `scancel " << job << "`)" << std::endl;
+    return false;
+  }
 
   // Every point's row, shard by shard (docs/cluster.md §1's rule).
   std::map<std::string, StoredRow> rows;  // by key, the point's digest only
@@ -200,23 +245,15 @@ bool run_slurm_round(const TuneSlurmSettings& s, const TuneExperiment& t, std::s
       failed += "\n  task " + std::to_string(k - 1) + " (shard " + std::to_string(k) + "/" +
                 std::to_string(n) + ", " + shard.string() + "): " + std::to_string(missing) +
                 " of its " + std::to_string(share.size()) + " runs have no row; log " +
-                (dir / ("slurm-" + (job.empty() ? std::string("JOB") : job) + "_" +
-                        std::to_string(k - 1) + ".out"))
-                    .string();
+                (dir / ("slurm-" + job + "_" + std::to_string(k - 1) + ".out")).string();
     }
   }
-  if (failed_tasks > 0 || (exit.status != 0 && rows.size() != pending.size())) {
+  if (failed_tasks > 0) {
     throw std::runtime_error(
-        "round " + std::to_string(round) + " (" + dir.string() + "): Slurm job " +
-        (job.empty() ? std::string("(not submitted)") : job) + ", sbatch exited " +
-        std::to_string(exit.status) + ": " + std::to_string(failed_tasks) + " of " +
-        std::to_string(n) + " tasks failed" + failed +
+        "round " + std::to_string(round) + " (" + dir.string() + "): Slurm job " + job + ": " +
+        std::to_string(failed_tasks) + " of " + std::to_string(n) + " tasks failed" + failed +
         "\nrun the same command again to resume (the finished shards and every stored run "
         "are kept)");
-  }
-  if (exit.status != 0) {
-    std::cerr << "ffteleop tune: round " << round << ": sbatch exited " << exit.status
-              << ", but every run of the round has its row; going on" << std::endl;
   }
   for (const SweepPoint* p : pending) {
     const StoredRow& row = rows.at(p->key);

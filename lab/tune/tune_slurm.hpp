@@ -4,8 +4,9 @@
 // Round R's points go to OUT/rounds/RRRR/points.pbtxt: the tune file without
 // its tune section, with the points as an explicit `point` list
 // (idl/experiment.proto), which `ffteleop sweep` resolves to the tune's own
-// keys and digests. `sbatch --array=0-(N-1) --wait SCRIPT points.pbtxt
-// OUT/rounds/RRRR` runs it as N shards (OUT/rounds/RRRR/shard-K); the rows
+// keys and digests. `sbatch --array=0-(N-1) SCRIPT points.pbtxt
+// OUT/rounds/RRRR` runs it as N shards (OUT/rounds/RRRR/shard-K), waited for
+// with squeue; the rows
 // the shards stored go to the tune's store unchanged, so the tune takes the
 // path a local run takes (the objective reads every run back from its row).
 #pragma once
@@ -26,9 +27,10 @@ struct TuneSlurmSettings {
   std::string file;                  // the tune file
   std::size_t tasks = 8;             // array tasks per round, at most (fewer for fewer points)
   std::vector<std::string> options;  // more sbatch options (-p PART, -c CPUS, --time ...)
-  std::string sbatch = "sbatch";     // the program
-  std::string script;                // deploy/slurm/sweep.sbatch
-  std::string bin;                   // FFTELEOP_BIN of the tasks: the tune's own ffteleop
+  std::string sbatch = "sbatch";     // the programs
+  std::string squeue = "squeue";
+  std::string script;  // deploy/slurm/sweep.sbatch
+  std::string bin;     // FFTELEOP_BIN of the tasks: the tune's own ffteleop
 };
 
 // The script beside this ffteleop (BIN/../../deploy/slurm/sweep.sbatch, the
@@ -42,9 +44,9 @@ using SlurmRowSink =
 // Runs `pending` (with `explicit_points`, the same points as tune_explicit_point
 // gives them) as round `round` on the array, then hands each point's row to
 // `sink`, in the order of `pending`. Returns false when interrupted (SIGINT
-// while waiting). Throws std::runtime_error naming the round folder, the
-// Slurm job, each failed task with its shard folder and log, and how to
-// resume (the same command: finished shards and stored runs are kept).
+// or SIGTERM while waiting; the job goes on). Throws std::runtime_error naming the round folder,
+// the Slurm job, each failed task with its shard folder and log, and how to resume (the same
+// command: finished shards and stored runs are kept).
 bool run_slurm_round(const TuneSlurmSettings& settings, const TuneExperiment& tune,
                      std::size_t round, const std::vector<const SweepPoint*>& pending,
                      const std::vector<ExplicitPoint>& explicit_points, const SlurmRowSink& sink);

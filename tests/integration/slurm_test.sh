@@ -270,10 +270,12 @@ EOF2
 tune_start=$(date +%s)
 "$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-local" --no-plot >/dev/null 2>"$TMP/tune-local.err"
 check "the local tune exits 0" [ $? -eq 0 ] || cat "$TMP/tune-local.err"
+t0=$(date +%s.%N)
 in_ns "$FF" tune "$TMP/tune.pbtxt" --out "$TMP/tune-slurm" --no-plot --slurm --slurm-tasks 2 \
   --slurm-option=-c1 --slurm-script "$SBATCH" >/dev/null 2>"$TMP/tune-slurm.err"
 check "tune --slurm exits 0" [ $? -eq 0 ] || tail -n 20 "$TMP/tune-slurm.err"
 rounds=$(ls -d "$TMP"/tune-slurm/rounds/* 2>/dev/null | wc -l)
+echo "  tune --slurm: $rounds rounds in $(awk "BEGIN { printf \"%.1f\", $(date +%s.%N) - $t0 }") s"
 check "... its rounds ran as arrays ($rounds rounds, a task of 2 with shard 2/2)" sh -c \
   "[ $rounds -ge 3 ] && grep -q -- '--shard 2/2 .* --jobs 1' '$TMP'/tune-slurm/rounds/*/shard-2/shard.json"
 for f in tune.json best.pbtxt convergence.csv results.csv results.jsonl; do
