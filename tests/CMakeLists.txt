@@ -117,6 +117,7 @@ set_tests_properties(slurm_scripts PROPERTIES LABELS integration TIMEOUT 60 SKIP
 # resume after SIGINT, bad files).
 ffteleop_unit_test(tune_model_test SOURCES unit/tune_model_test.cpp LIBS ffteleop_lab)
 ffteleop_unit_test(tune_spec_test SOURCES unit/tune_spec_test.cpp LIBS ffteleop_lab)
+ffteleop_unit_test(experiment_points_test SOURCES unit/experiment_points_test.cpp LIBS ffteleop_lab)
 ffteleop_unit_test(tune_store_test SOURCES unit/tune_store_test.cpp LIBS ffteleop_lab)
 add_test(NAME tune COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/tune_test.sh $<TARGET_FILE:ffteleop>)
 set_tests_properties(tune PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
