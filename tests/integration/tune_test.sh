@@ -6,7 +6,8 @@
 # with another --jobs; a tune interrupted by SIGINT (or killed) resumes from
 # its stored rows to the uninterrupted result without running any point twice; a
 # complete rerun runs nothing; two objectives give a Pareto front; bad tune
-# files exit 2 with file:line:column and run nothing.
+# files exit 2 with file:line:column and run nothing; --slurm (through
+# stand-ins for sbatch and squeue) gives the local files byte for byte.
 # Usage: tune_test.sh FFTELEOP
 set -u
 FF=$1
@@ -216,4 +217,71 @@ objective { claims_distance: true }'
 "$FF" tune "$TMP/known.pbtxt" --list --out "$TMP/listed" >"$TMP/list.out" 2>&1
 check "--list prints the space and runs nothing" sh -c \
   "grep -q 'simulation.duration_s in \[1, 3\] linear' '$TMP/list.out' && [ ! -e '$TMP/listed' ]"
+
+# 6. --slurm through stand-ins for sbatch (each task of the array in turn,
+# before it returns) and squeue (nothing queued): the rounds' files, the
+# shards of deploy/slurm/sweep.sbatch, the rows taken over byte for byte, a
+# failed task named and resumed. tests/integration/slurm_test.sh does the
+# same on a real Slurm.
+mkdir -p "$TMP/bin"
+cat >"$TMP/bin/sbatch" <<'EOF2'
+#!/bin/sh
+array= out=
+while [ $# -gt 0 ]; do
+  case $1 in
+    --array=*) array=${1#--array=} ;;
+    --output=*) out=${1#--output=} ;;
+    -*) ;;
+    *) break ;;
+  esac
+  shift
+done
+echo "$$"
+min=${array%-*} max=${array#*-}
+t=$min
+while [ "$t" -le "$max" ]; do
+  SLURM_JOB_ID=$$ SLURM_ARRAY_JOB_ID=$$ SLURM_ARRAY_TASK_ID=$t SLURM_ARRAY_TASK_COUNT=$((max - min + 1)) \
+    SLURM_ARRAY_TASK_MIN=$min SLURM_ARRAY_TASK_MAX=$max \
+    bash "$@" >"$(echo "$out" | sed "s/%A/$$/; s/%a/$t/")" 2>&1
+  t=$((t + 1))
+done
+EOF2
+printf '#!/bin/sh\nexit 0\n' >"$TMP/bin/squeue"
+chmod +x "$TMP/bin/sbatch" "$TMP/bin/squeue"
+SCRIPT=$(cd "$(dirname "$0")/../.." && pwd)/deploy/slurm/sweep.sbatch
+cat >"$TMP/slurm.pbtxt" <<'EOF2'
+name: "slurm"
+controllers: "direct" controllers: "tuning"
+tune {
+  param { path: "simulation.duration_s" from: 1 to: 3 }
+  param { path: "backstepping.lambda" from: 0.5 to: 2 controllers: "tuning" }
+  objective { term { metric: "duration_s" target: 1.7 } term { metric: "control_tv_n" controller: "tuning" } }
+  search { global_evaluations: 6 global_lanes: 3 local_evaluations: 3 starts: 2 seed: 2 }
+}
+EOF2
+"$FF" tune "$TMP/slurm.pbtxt" --out "$TMP/sl-local" --no-plot >/dev/null 2>&1
+PATH=$TMP/bin:$PATH "$FF" tune "$TMP/slurm.pbtxt" --out "$TMP/sl" --no-plot --slurm --slurm-tasks 3 \
+  --slurm-script "$SCRIPT" >/dev/null 2>"$TMP/sl.err"
+check "--slurm (stand-in sbatch): exit 0" [ $? -eq 0 ] || tail -n 5 "$TMP/sl.err"
+for f in tune.json best-direct.pbtxt best-tuning.pbtxt convergence.csv results.csv results.jsonl; do
+  check "--slurm (stand-in sbatch): $f equals the local tune's, byte for byte" \
+    cmp -s "$TMP/sl-local/$f" "$TMP/sl/$f"
+done
+check "--slurm: each round a file of points and its shards" sh -c \
+  "grep -q '^point {' '$TMP'/sl/rounds/0000/points.pbtxt && ls '$TMP'/sl/rounds/*/shard-3/shard.json >/dev/null"
+PATH=$TMP/bin:$PATH FFTELEOP_FAIL_SHARDS=2 "$FF" tune "$TMP/slurm.pbtxt" --out "$TMP/slf" --no-plot \
+  --slurm --slurm-tasks 3 --slurm-script "$SCRIPT" >/dev/null 2>"$TMP/slf.err"
+rc=$?
+check "--slurm, task 1 failing: stops (exit $rc), naming the round folder and the task" sh -c \
+  "[ $rc -ne 0 ] && grep -q 'round 0 (.*/slf/rounds/0000): Slurm job [0-9]*: 1 of 2 tasks failed' '$TMP/slf.err' &&
+   grep -q 'task 1 (shard 2/2, .*/slf/rounds/0000/shard-2): ' '$TMP/slf.err'" || cat "$TMP/slf.err"
+PATH=$TMP/bin:$PATH "$FF" tune "$TMP/slurm.pbtxt" --out "$TMP/slf" --no-plot --slurm --slurm-tasks 3 \
+  --slurm-script "$SCRIPT" >/dev/null 2>&1
+check "--slurm, rerun: resumes (round 0's shard 1 finds its run done)" \
+  grep -q "shard 1/2: 1 of 2 points .*, 1 already done; running 0" "$TMP"/slf/rounds/0000/slurm-*_0.out
+for f in best-tuning.pbtxt convergence.csv results.csv results.jsonl; do
+  check "--slurm, rerun: $f equals the local tune's" cmp -s "$TMP/sl-local/$f" "$TMP/slf/$f"
+done
+"$FF" tune "$TMP/slurm.pbtxt" --out "$TMP/slx" --slurm --slurm-option=--array=1 >/dev/null 2>"$TMP/slx.err"
+check "--slurm-option --array: refused (exit 2)" sh -c "[ $? -eq 2 ] && grep -q 'set by ffteleop tune --slurm' '$TMP/slx.err'"
 exit $fail
