@@ -97,7 +97,7 @@ int run_tune_command(int argc, char** argv) {
       "the rest); the sensitivity points come on top")(
       "list", po::bool_switch(&list), "print the parameter space and the search, and exit")(
       "slurm", po::bool_switch(&slurm),
-      "run each round's new runs as a Slurm array (docs/cluster.md §6): OUT/rounds/R/"
+      "run each round's new runs as a Slurm array (docs/cluster.md §5): OUT/rounds/R/"
       "points.pbtxt through `sbatch --array=0-(N-1)` of deploy/slurm/sweep.sbatch (waited "
       "for with squeue), one sweep shard per task; the same result as a local tune, byte "
       "for byte; a failed task stops the tune, and the same command resumes it")(

@@ -126,7 +126,7 @@ std::string experiment_text_with_passivity(const std::string& path,
 // The experiment file at `path` as a file of explicit points: its `tune`
 // section and axes dropped, `name` set, `points` as its `point` list, in
 // protobuf text format (comments not kept). What `ffteleop tune --slurm`
-// submits for a round (docs/cluster.md §6); its points have the keys and
+// submits for a round (docs/cluster.md §5); its points have the keys and
 // digests of the tune's own evaluations.
 std::string experiment_text_with_points(const std::string& path, const std::string& name,
                                         const std::vector<ExplicitPoint>& points);

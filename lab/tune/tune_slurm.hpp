@@ -1,4 +1,4 @@
-// `ffteleop tune FILE --slurm` (docs/cluster.md §6): each round of new runs
+// `ffteleop tune FILE --slurm` (docs/cluster.md §5): each round of new runs
 // handed to a Slurm array of the sweep's own script (deploy/slurm/sweep.sbatch).
 //
 // Round R's points go to OUT/rounds/RRRR/points.pbtxt: the tune file without

@@ -32,7 +32,7 @@ SweepPoint tune_point(const TuneExperiment& t, const std::string& controller,
 
 // The same point as a `point` entry of a file of points (idl/experiment.proto):
 // the parameters that apply to `controller`, in the file's order. Such a file
-// gives it tune_point()'s key and digest (ffteleop tune --slurm, docs/cluster.md §6).
+// gives it tune_point()'s key and digest (ffteleop tune --slurm, docs/cluster.md §5).
 ExplicitPoint tune_explicit_point(const TuneExperiment& t, const std::string& controller,
                                   const std::vector<double>& values);
 

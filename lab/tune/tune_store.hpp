@@ -34,7 +34,7 @@ class TuneStore {
   // new run as for a reused one, so that a resumed search takes the same path.
   SweepOutcome append(const SweepPoint& point, const SweepOutcome& outcome);
   // The same with the row as another store of the same table wrote it (a
-  // shard of `ffteleop tune --slurm`, docs/cluster.md §6): `csv` without the
+  // shard of `ffteleop tune --slurm`, docs/cluster.md §5): `csv` without the
   // index column, `json` without the "index" member.
   SweepOutcome append_row(const SweepPoint& point, const std::string& csv, const std::string& json);
   std::size_t rows_loaded() const { return loaded_; }

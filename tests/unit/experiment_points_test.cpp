@@ -1,5 +1,5 @@
 // An experiment's explicit `point` list (idl/experiment.proto, docs/cluster.md
-// §6): the file that `ffteleop tune --slurm` writes for a round gives the
+// §5): the file that `ffteleop tune --slurm` writes for a round gives the
 // tune's own points (keys, digests, scenarios, impairments), so a round run as
 // sweep shards stores the rows a local tune would; and what such a file refuses.
 #include <gtest/gtest.h>
