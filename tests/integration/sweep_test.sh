@@ -100,8 +100,11 @@ check "ffteleop report DIR exits 0" [ $? -eq 0 ]
 check "ffteleop report DIR redraws figures and report" figures_ok "$TMP/s"
 
 # 4. Interrupted (SIGINT) and killed (SIGKILL) sweeps resume to the same rows.
+# 30 s runs: long enough to stop part way (60 points, one thread), half the
+# time of 60 s ones (this runs under the sanitizers too).
 cat >"$TMP/long.pbtxt" <<'EOF'
 name: "long"
+scenario { simulation { duration_s: 30 } }
 axis {
   name: "round_trip_delay_s"
   set { field: "link.forward_delay_s" scale: 0.5 }
