@@ -20,6 +20,7 @@ add_library(ffteleop_lab
   live/status_line.cpp
   sweep/offline_runner.cpp
   sweep/progress.cpp
+  sweep/row_files.cpp
   analysis/recording_analysis.cpp
   report/recording_report.cpp
   commands/report_command.cpp

@@ -8,60 +8,17 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "lab/sweep/row_files.hpp"
+
 namespace ffteleop {
 
 namespace fs = std::filesystem;
+using row_files::complete_lines;
+using row_files::open_or_throw;
+using row_files::parse_json_row;
+using row_files::write_or_throw;
 
 namespace {
-
-std::vector<std::string> complete_lines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<std::string> lines;
-  if (!in) return lines;
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t begin = 0;
-  for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1) {
-    lines.push_back(text.substr(begin, end - begin));
-  }
-  return lines;
-}
-
-std::FILE* open_or_throw(const std::string& path, const char* mode) {
-  std::FILE* f = std::fopen(path.c_str(), mode);
-  if (f == nullptr) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-  return f;
-}
-
-void write_or_throw(std::FILE* f, const std::string& text, const std::string& path) {
-  if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0) {
-    throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  }
-}
-
-// {"index": N, "key": "K", "digest": "D", ...} -> (key, digest, rest after the index).
-struct JsonRow {
-  std::string key, digest, rest;
-};
-std::optional<JsonRow> parse_json_row(const std::string& line) {
-  constexpr std::string_view kIndex = "{\"index\": ";
-  constexpr std::string_view kKey = "\"key\": \"";
-  constexpr std::string_view kDigest = "\", \"digest\": \"";
-  if (!line.starts_with(kIndex) || !line.ends_with("}")) return std::nullopt;
-  const std::size_t comma = line.find(", ", kIndex.size());
-  if (comma == std::string::npos) return std::nullopt;
-  JsonRow row;
-  row.rest = line.substr(comma + 2);
-  if (!row.rest.starts_with(kKey)) return std::nullopt;
-  const std::size_t key_end = row.rest.find('"', kKey.size());
-  if (key_end == std::string::npos) return std::nullopt;
-  row.key = row.rest.substr(kKey.size(), key_end - kKey.size());
-  if (row.rest.compare(key_end, kDigest.size(), kDigest) != 0) return std::nullopt;
-  const std::size_t digest_begin = key_end + kDigest.size();
-  const std::size_t digest_end = row.rest.find('"', digest_begin);
-  if (digest_end == std::string::npos) return std::nullopt;
-  row.digest = row.rest.substr(digest_begin, digest_end - digest_begin);
-  return row;
-}
 
 std::optional<double> number(const std::string& text) {
   if (text.empty()) return std::nullopt;
