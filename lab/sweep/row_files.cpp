@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -94,10 +95,25 @@ std::FILE* open_or_throw(const std::string& path, const char* mode) {
   return f;
 }
 
-void write_or_throw(std::FILE* f, const std::string& text, const std::string& path) {
+void write_or_throw(std::FILE* f, std::string_view text, const std::string& path) {
   if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0) {
     throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   }
+}
+
+void replace_files(const std::vector<std::pair<std::string, std::string_view>>& files) {
+  for (const auto& [path, text] : files) {
+    const std::string tmp = path + ".tmp";
+    std::FILE* f = open_or_throw(tmp, "wb");
+    try {
+      write_or_throw(f, text, tmp);
+    } catch (...) {
+      std::fclose(f);
+      throw;
+    }
+    std::fclose(f);
+  }
+  for (const auto& [path, text] : files) std::filesystem::rename(path + ".tmp", path);
 }
 
 }  // namespace ffteleop::row_files

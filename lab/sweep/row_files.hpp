@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ffteleop::row_files {
@@ -36,6 +37,11 @@ std::optional<ParsedRow> parse_json_row(const std::string& line);
 std::FILE* open_or_throw(const std::string& path, const char* mode);
 
 // All of `text` written and flushed, or std::runtime_error "PATH: cannot write: REASON".
-void write_or_throw(std::FILE* f, const std::string& text, const std::string& path);
+void write_or_throw(std::FILE* f, std::string_view text, const std::string& path);
+
+// Each text written to PATH.tmp, then each renamed over its PATH in the
+// order given, so that an interruption leaves the old or the new file, never
+// half of one. Throws as open_or_throw() and write_or_throw() do.
+void replace_files(const std::vector<std::pair<std::string, std::string_view>>& files);
 
 }  // namespace ffteleop::row_files

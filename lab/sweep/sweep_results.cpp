@@ -259,9 +259,8 @@ std::string timing_line(const StoredRow& row) {
 
 std::string timing_file(const std::string& dir) { return (fs::path(dir) / "timing.csv").string(); }
 
-// Writes the three files afresh beside the old ones and renames them over, so
-// that an interruption leaves either the old or the new files, never half of
-// one. `rows` in index order.
+// Writes the three files afresh beside the old ones and renames them over
+// (row_files::replace_files). `rows` in index order.
 template <typename Rows>
 void write_files(const std::string& dir, const std::string& header, const Rows& rows) {
   const std::string csv_path = (fs::path(dir) / "results.csv").string();
@@ -273,20 +272,7 @@ void write_files(const std::string& dir, const std::string& header, const Rows& 
     jsonl += json_line(row);
     timing += timing_line(row);
   }
-  const std::pair<std::string, const std::string*> files[] = {
-      {jsonl_path, &jsonl}, {csv_path, &csv}, {timing_path, &timing}};
-  for (const auto& [path, text] : files) {
-    const std::string tmp = path + ".tmp";
-    std::FILE* f = open_or_throw(tmp, "wb");
-    try {
-      write_or_throw(f, *text, tmp);
-    } catch (...) {
-      std::fclose(f);
-      throw;
-    }
-    std::fclose(f);
-  }
-  for (const auto& [path, text] : files) fs::rename(path + ".tmp", path);
+  row_files::replace_files({{jsonl_path, jsonl}, {csv_path, csv}, {timing_path, timing}});
 }
 
 }  // namespace

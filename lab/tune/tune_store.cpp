@@ -155,7 +155,8 @@ SweepOutcome TuneStore::append_row(const SweepPoint& point, const std::string& c
 
 void TuneStore::finalize(const std::vector<std::string>& keys) { rewrite(keys); }
 
-// Both files afresh beside the old ones, renamed over them.
+// Both files afresh beside the old ones, renamed over them (JSON Lines first,
+// as the rows are appended).
 void TuneStore::rewrite(const std::vector<std::string>& keys) {
   close_files();
   std::vector<const Row*> order;
@@ -179,19 +180,7 @@ void TuneStore::rewrite(const std::vector<std::string>& keys) {
     csv += std::to_string(i) + "," + order[i]->csv + "\n";
     jsonl += "{\"index\": " + std::to_string(i) + ", " + order[i]->json + "\n";
   }
-  const std::string csv_tmp = csv_path() + ".tmp", jsonl_tmp = jsonl_path() + ".tmp";
-  for (const auto& [path, text] : {std::pair{csv_tmp, csv}, std::pair{jsonl_tmp, jsonl}}) {
-    std::FILE* f = open_or_throw(path, "wb");
-    try {
-      write_or_throw(f, text, path);
-    } catch (...) {
-      std::fclose(f);
-      throw;
-    }
-    std::fclose(f);
-  }
-  fs::rename(jsonl_tmp, jsonl_path());
-  fs::rename(csv_tmp, csv_path());
+  row_files::replace_files({{jsonl_path(), jsonl}, {csv_path(), csv}});
   csv_ = open_or_throw(csv_path(), "ab");
   jsonl_ = open_or_throw(jsonl_path(), "ab");
 }
